@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The one list of Debian 12 packages laminate needs. Used by the README's two
+# commands, by .ci/run and by docker/Dockerfile, so they can never disagree.
+#   scripts/install-deps.sh          build + test + run dependencies
+#   scripts/install-deps.sh --slurm  also the single-node Slurm used by the scale-out tests
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config git ca-certificates
+  # the service: RPC, messages, store
+  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
+  libabsl-dev libsqlite3-dev sqlite3
+  # the solver
+  libeigen3-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # frontends: HTTP/REST, command lines, logs
+  libcpp-httplib-dev libcli11-dev libspdlog-dev libfmt-dev
+  # the smoke scripts parse JSON and talk HTTP
+  curl jq python3
+)
+if [[ "${1:-}" == "--slurm" ]]; then
+  packages+=(slurmctld slurmd slurm-client munge)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+[[ $(id -u) -eq 0 ]] || SUDO=sudo
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq -o DPkg::Lock::Timeout=600
+$SUDO apt-get install -y -qq --no-install-recommends -o DPkg::Lock::Timeout=600 "${missing[@]}"

@@ -1,0 +1,117 @@
+// Plain, validated scene structs: the solver's only input. Built once from the
+// Protobuf scene by proto_convert/ (which owns validation and field paths);
+// nothing here knows about Protobuf. SI units throughout.
+#ifndef LAMINATE_SOLVER_SCENE_H_
+#define LAMINATE_SOLVER_SCENE_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace laminate::solver {
+
+enum class Law { kElastic, kZener };
+
+struct Material {
+  std::string name;
+  Law law = Law::kZener;
+  // Zener solid (SPEC eq. 9-10). Defaults: Spectra 1000, SPEC §4
+  // (37.6 N/denier, 16.8 N/denier, 0.565 N s/denier; 1 N/denier = 8.73 GPa
+  // at 970 kg/m3).
+  double k1_pa = 37.6 * 8.73e9;
+  double k2_pa = 16.8 * 8.73e9;
+  double mu2_pa_s = 0.565 * 8.73e9;
+  double elastic_modulus_pa = 0.0;  // kElastic only
+  double strength_pa = 0.0;         // 0: never fails
+  double density_kg_m3 = 970.0;
+  double strength_weibull_modulus = 0.0;  // 0: uniform strength
+  uint64_t strength_seed = 0;
+
+  // The highest modulus the law can show (K1 for Zener): sets the stable step.
+  double InstantaneousModulus() const {
+    return law == Law::kZener ? k1_pa : elastic_modulus_pa;
+  }
+};
+
+enum class PlyKind { kUnidirectional, kWoven };
+
+struct Ply {
+  PlyKind kind = PlyKind::kUnidirectional;
+  bool fibres_along_x = true;  // fibre_direction 0 deg; false: 90 deg
+  int fibre_material = 0;
+  int resin_material = -1;  // unidirectional only
+  double element_length_m = 1e-3;
+  double areal_density_kg_m2 = 0.073;
+  double fibre_mass_fraction = 0.75;
+};
+
+enum class InterfaceKind { kBonded, kContactOnly };
+
+struct Interface {
+  InterfaceKind kind = InterfaceKind::kBonded;
+  double bond_strength_pa = 84e6;
+};
+
+enum class Symmetry { kFull, kHalf, kQuarter };
+
+struct Target {
+  double size_x_m = 0.110;
+  double size_y_m = 0.120;
+  bool clamped_x_min = true, clamped_x_max = true;
+  bool clamped_y_min = false, clamped_y_max = false;
+};
+
+struct Projectile {
+  double diameter_m = 9.5e-3;
+  double mass_kg = 3.5e-3;
+  double velocity_m_s = 100.0;
+  bool prescribed_velocity = false;
+};
+
+enum class ZenerUpdate { kBackwardEuler, kExponential };
+
+struct ModelOptions {
+  double bond_break_factor = 1.0;  // eq. (8) as published
+  bool bond_break_both_directions = false;
+  bool sphere_contacts_impact_ply_only = false;
+};
+
+struct Controls {
+  double time_step_safety = 0.9;
+  double time_step_s = 0.0;  // 0: automatic
+  bool allow_unstable_step = false;
+  double end_time_s = 0.0;  // 0: automatic (see simulation.cc)
+  int series_rows = 2000;
+  std::vector<double> snapshot_times_s;
+  ZenerUpdate zener_update = ZenerUpdate::kBackwardEuler;
+  double perforation_quiet_time_s = 20e-6;
+  double settle_window_s = 50e-6;
+  double settle_tolerance_m_s = 0.05;
+  double max_energy_residual = 0.05;
+  double progress_interval_s = 0.0;  // 0: 1% of end time
+};
+
+struct Scene {
+  std::string name;
+  std::vector<Material> materials;
+  std::vector<Ply> plies;             // impact face first
+  std::vector<Interface> interfaces;  // plies.size() - 1 entries
+  Target target;
+  Symmetry symmetry = Symmetry::kQuarter;
+  Projectile projectile;
+  Controls controls;
+  ModelOptions model;
+};
+
+// Hard limits on what one run may ask for; validation refuses more.
+struct SceneLimits {
+  int64_t max_nodes = 20'000'000;
+  int64_t max_steps = 50'000'000;
+  int max_snapshots = 200;
+  int max_series_rows = 1'000'000;
+  int max_plies = 8;
+};
+
+}  // namespace laminate::solver
+
+#endif  // LAMINATE_SOLVER_SCENE_H_

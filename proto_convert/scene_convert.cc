@@ -1,0 +1,597 @@
+#include "proto_convert/scene_convert.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/string_view.h"
+#include "google/protobuf/descriptor.h"
+#include "google/protobuf/io/coded_stream.h"
+#include "google/protobuf/io/zero_copy_stream_impl_lite.h"
+#include "google/protobuf/message.h"
+#include "google/protobuf/reflection.h"
+#include "proto_convert/sha256.h"
+#include "solver/simulation.h"
+
+namespace laminate::convert {
+namespace {
+
+// Relative tolerance for "size is an integer multiple of the element length".
+constexpr double kGridTolerance = 1e-9;
+// At most this many errors are listed in one status.
+constexpr size_t kMaxListedErrors = 20;
+
+// Collects "path: rule" errors; one InvalidArgument for all of them.
+class Errors {
+ public:
+  void Add(std::string path, absl::string_view rule) {
+    errors_.push_back(absl::StrCat(path, ": ", rule));
+  }
+  bool empty() const { return errors_.empty(); }
+  absl::Status ToStatus() const {
+    if (errors_.empty()) return absl::OkStatus();
+    std::vector<std::string> shown(
+        errors_.begin(),
+        errors_.begin() + std::min(errors_.size(), kMaxListedErrors));
+    std::string message = absl::StrJoin(shown, "; ");
+    if (errors_.size() > kMaxListedErrors) {
+      absl::StrAppend(&message, "; and ", errors_.size() - kMaxListedErrors,
+                      " more");
+    }
+    return absl::InvalidArgumentError(message);
+  }
+
+  // The number checks. Each returns whether the value passed.
+  bool Finite(const std::string& path, double v) {
+    if (std::isfinite(v)) return true;
+    Add(path, absl::StrCat("must be finite, got ", v));
+    return false;
+  }
+  bool Positive(const std::string& path, double v) {
+    if (!std::isfinite(v)) {
+      Add(path, absl::StrCat("must be finite and > 0, got ", v));
+      return false;
+    }
+    if (v <= 0) {
+      Add(path, absl::StrCat("must be > 0, got ", v));
+      return false;
+    }
+    return true;
+  }
+  bool NonNegative(const std::string& path, double v) {
+    if (!std::isfinite(v)) {
+      Add(path, absl::StrCat("must be finite and >= 0, got ", v));
+      return false;
+    }
+    if (v < 0) {
+      Add(path, absl::StrCat("must be >= 0, got ", v));
+      return false;
+    }
+    return true;
+  }
+  // (0, 1].
+  bool Fraction(const std::string& path, double v) {
+    if (!std::isfinite(v)) {
+      Add(path, absl::StrCat("must be finite and in (0, 1], got ", v));
+      return false;
+    }
+    if (v <= 0 || v > 1) {
+      Add(path, absl::StrCat("must be in (0, 1], got ", v));
+      return false;
+    }
+    return true;
+  }
+
+ private:
+  std::vector<std::string> errors_;
+};
+
+std::string Path(absl::string_view list, int index, absl::string_view field) {
+  return absl::StrCat(list, "[", index, "].", field);
+}
+
+// ---------------------------------------------------------------------------
+// Defaults and canonical form.
+
+void FillDefaults(v1::Scene* scene) {
+  if (scene->symmetry() == v1::SYMMETRY_UNSPECIFIED) {
+    scene->set_symmetry(v1::FULL);
+  }
+  v1::SolverControls* c = scene->mutable_controls();
+  if (c->time_step_safety() == 0) {
+    c->set_time_step_safety(scene_defaults::kTimeStepSafety);
+  }
+  if (c->series_rows() == 0) c->set_series_rows(scene_defaults::kSeriesRows);
+  if (c->zener_update() == v1::ZENER_UPDATE_UNSPECIFIED) {
+    c->set_zener_update(v1::BACKWARD_EULER);
+  }
+  if (c->perforation_quiet_time_s() == 0) {
+    c->set_perforation_quiet_time_s(scene_defaults::kPerforationQuietTimeS);
+  }
+  if (c->settle_window_s() == 0) {
+    c->set_settle_window_s(scene_defaults::kSettleWindowS);
+  }
+  if (c->settle_tolerance_m_s() == 0) {
+    c->set_settle_tolerance_m_s(scene_defaults::kSettleToleranceMS);
+  }
+  if (c->max_energy_residual() == 0) {
+    c->set_max_energy_residual(scene_defaults::kMaxEnergyResidual);
+  }
+  v1::ModelOptions* m = scene->mutable_model();
+  if (m->bond_break_factor() == 0) {
+    m->set_bond_break_factor(scene_defaults::kBondBreakFactor);
+  }
+}
+
+// Sets every -0.0 double (singular or repeated, in every sub-message) to +0.0:
+// they compare equal but serialise differently.
+void CanonicalizeZeros(google::protobuf::Message* message) {
+  using google::protobuf::FieldDescriptor;
+  const google::protobuf::Descriptor* d = message->GetDescriptor();
+  const google::protobuf::Reflection* r = message->GetReflection();
+  for (int f = 0; f < d->field_count(); ++f) {
+    const FieldDescriptor* field = d->field(f);
+    if (field->cpp_type() == FieldDescriptor::CPPTYPE_DOUBLE) {
+      if (field->is_repeated()) {
+        for (int i = 0; i < r->FieldSize(*message, field); ++i) {
+          if (r->GetRepeatedDouble(*message, field, i) == 0) {
+            r->SetRepeatedDouble(message, field, i, 0.0);
+          }
+        }
+      } else if (r->GetDouble(*message, field) == 0) {
+        r->SetDouble(message, field, 0.0);
+      }
+    } else if (field->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
+      if (field->is_repeated()) {
+        for (int i = 0; i < r->FieldSize(*message, field); ++i) {
+          CanonicalizeZeros(r->MutableRepeatedMessage(message, field, i));
+        }
+      } else if (r->HasField(*message, field)) {
+        CanonicalizeZeros(r->MutableMessage(message, field));
+      }
+    }
+  }
+}
+
+// Clears what the chosen options ignore and sorts the unordered lists.
+void Canonicalize(v1::Scene* scene) {
+  for (v1::Material& m : *scene->mutable_materials()) {
+    if (m.law() == v1::ELASTIC) {
+      m.clear_k1_pa();
+      m.clear_k2_pa();
+      m.clear_mu2_pa_s();
+    } else if (m.law() == v1::ZENER) {
+      m.clear_elastic_modulus_pa();
+    }
+    if (m.strength_pa() == 0) m.clear_strength_weibull_modulus();
+    if (m.strength_weibull_modulus() == 0) m.clear_strength_seed();
+  }
+  for (v1::Ply& p : *scene->mutable_plies()) {
+    if (p.kind() == v1::WOVEN) {
+      p.clear_resin_material();
+      p.clear_fibre_direction_deg();
+    }
+  }
+  for (v1::Interface& i : *scene->mutable_interfaces()) {
+    if (i.kind() == v1::CONTACT_ONLY) i.clear_bond_strength_pa();
+  }
+  auto* edges = scene->mutable_target()->mutable_clamped_edges();
+  std::sort(edges->begin(), edges->end());
+  edges->erase(std::unique(edges->begin(), edges->end()), edges->end());
+  auto* times = scene->mutable_controls()->mutable_snapshot_times_s();
+  std::sort(times->begin(), times->end());
+  times->erase(std::unique(times->begin(), times->end()), times->end());
+  CanonicalizeZeros(scene);
+}
+
+// ---------------------------------------------------------------------------
+// Validation, field by field (after FillDefaults, before Canonicalize, so
+// list indices are the user's).
+
+void ValidateMaterial(const v1::Material& m, int i, Errors* e) {
+  auto path = [i](absl::string_view f) { return Path("materials", i, f); };
+  const bool valid_law = v1::ConstitutiveLaw_IsValid(m.law()) &&
+                         m.law() != v1::CONSTITUTIVE_LAW_UNSPECIFIED;
+  if (!valid_law) e->Add(path("law"), "must be ELASTIC or ZENER");
+  if (m.law() == v1::ZENER) {
+    e->Positive(path("k1_pa"), m.k1_pa());
+    e->Positive(path("k2_pa"), m.k2_pa());
+    e->Positive(path("mu2_pa_s"), m.mu2_pa_s());
+    e->Finite(path("elastic_modulus_pa"), m.elastic_modulus_pa());
+  } else {
+    if (m.law() == v1::ELASTIC) {
+      e->Positive(path("elastic_modulus_pa"), m.elastic_modulus_pa());
+    } else {
+      e->Finite(path("elastic_modulus_pa"), m.elastic_modulus_pa());
+    }
+    e->Finite(path("k1_pa"), m.k1_pa());
+    e->Finite(path("k2_pa"), m.k2_pa());
+    e->Finite(path("mu2_pa_s"), m.mu2_pa_s());
+  }
+  e->NonNegative(path("strength_pa"), m.strength_pa());
+  e->Positive(path("density_kg_m3"), m.density_kg_m3());
+  e->NonNegative(path("strength_weibull_modulus"), m.strength_weibull_modulus());
+}
+
+void ValidatePly(const v1::Ply& p, int i, int materials, Errors* e) {
+  auto path = [i](absl::string_view f) { return Path("plies", i, f); };
+  const bool valid_kind =
+      v1::PlyKind_IsValid(p.kind()) && p.kind() != v1::PLY_KIND_UNSPECIFIED;
+  if (!valid_kind) e->Add(path("kind"), "must be UNIDIRECTIONAL or WOVEN");
+  const double dir = p.fibre_direction_deg();
+  if (!(dir == 0 || dir == 90)) {
+    e->Add(path("fibre_direction_deg"),
+           absl::StrCat("must be 0 or 90 (the grids are axis aligned), got ", dir));
+  }
+  if (p.fibre_material() >= static_cast<uint32_t>(materials)) {
+    e->Add(path("fibre_material"),
+           absl::StrCat("must index materials (", materials, " entries), got ",
+                        p.fibre_material()));
+  }
+  if (p.kind() == v1::UNIDIRECTIONAL) {
+    if (p.resin_material() >= static_cast<uint32_t>(materials)) {
+      e->Add(path("resin_material"),
+             absl::StrCat("must index materials (", materials, " entries), got ",
+                          p.resin_material()));
+    } else if (p.resin_material() == p.fibre_material()) {
+      e->Add(path("resin_material"),
+             absl::StrCat("a UNIDIRECTIONAL ply needs a resin material other "
+                          "than its fibre_material, got ",
+                          p.resin_material()));
+    }
+  }
+  e->Positive(path("element_length_m"), p.element_length_m());
+  e->Positive(path("areal_density_kg_m2"), p.areal_density_kg_m2());
+  e->Fraction(path("fibre_mass_fraction"), p.fibre_mass_fraction());
+}
+
+void ValidateInterface(const v1::Interface& f, int i, Errors* e) {
+  auto path = [i](absl::string_view field) { return Path("interfaces", i, field); };
+  const bool valid_kind = v1::InterfaceKind_IsValid(f.kind()) &&
+                          f.kind() != v1::INTERFACE_KIND_UNSPECIFIED;
+  if (!valid_kind) e->Add(path("kind"), "must be BONDED or CONTACT_ONLY");
+  if (f.kind() == v1::BONDED) {
+    e->Positive(path("bond_strength_pa"), f.bond_strength_pa());
+  } else {
+    e->Finite(path("bond_strength_pa"), f.bond_strength_pa());
+  }
+}
+
+void ValidateFields(const v1::Scene& s, const solver::SceneLimits& limits,
+                    Errors* e) {
+  // Materials.
+  if (s.materials_size() == 0) e->Add("materials", "must have at least 1 entry");
+  for (int i = 0; i < s.materials_size(); ++i) {
+    ValidateMaterial(s.materials(i), i, e);
+  }
+
+  // Plies.
+  if (s.plies_size() == 0) {
+    e->Add("plies", "must have at least 1 entry");
+  } else if (s.plies_size() > limits.max_plies) {
+    e->Add("plies", absl::StrCat("must have at most max_plies = ", limits.max_plies,
+                                 " entries, got ", s.plies_size()));
+  }
+  for (int i = 0; i < s.plies_size(); ++i) {
+    ValidatePly(s.plies(i), i, s.materials_size(), e);
+  }
+  for (int i = 1; i < s.plies_size(); ++i) {
+    const double l0 = s.plies(0).element_length_m();
+    const double li = s.plies(i).element_length_m();
+    if (std::isfinite(l0) && l0 > 0 && std::isfinite(li) && li > 0 && li != l0) {
+      e->Add(Path("plies", i, "element_length_m"),
+             absl::StrCat("must equal plies[0].element_length_m = ", l0,
+                          " (the ply grids coincide), got ", li));
+    }
+  }
+
+  // Interfaces.
+  const int want_interfaces = std::max(0, s.plies_size() - 1);
+  if (s.interfaces_size() != want_interfaces) {
+    e->Add("interfaces", absl::StrCat("must have plies-1 = ", want_interfaces,
+                                      " entries, got ", s.interfaces_size()));
+  }
+  for (int i = 0; i < s.interfaces_size(); ++i) {
+    ValidateInterface(s.interfaces(i), i, e);
+  }
+
+  // Target.
+  const v1::Target& t = s.target();
+  e->Positive("target.size_x_m", t.size_x_m());
+  e->Positive("target.size_y_m", t.size_y_m());
+  for (int k = 0; k < t.clamped_edges_size(); ++k) {
+    const int edge = t.clamped_edges(k);
+    if (!v1::Edge_IsValid(edge) || edge == v1::EDGE_UNSPECIFIED) {
+      e->Add(absl::StrCat("target.clamped_edges[", k, "]"),
+             absl::StrCat("must be X_MIN, X_MAX, Y_MIN or Y_MAX, got ", edge));
+    }
+  }
+  if (!v1::Symmetry_IsValid(s.symmetry())) {
+    e->Add("symmetry", absl::StrCat("must be FULL, HALF or QUARTER, got ",
+                                    static_cast<int>(s.symmetry())));
+  }
+
+  // Projectile.
+  const v1::Projectile& p = s.projectile();
+  e->Positive("projectile.diameter_m", p.diameter_m());
+  if (p.prescribed_velocity()) {
+    e->NonNegative("projectile.mass_kg", p.mass_kg());
+  } else {
+    e->Positive("projectile.mass_kg", p.mass_kg());
+  }
+  if (e->Positive("projectile.velocity_m_s", p.velocity_m_s()) &&
+      p.velocity_m_s() > kMaxProjectileVelocityMS) {
+    e->Add("projectile.velocity_m_s",
+           absl::StrCat("must be <= ", kMaxProjectileVelocityMS, ", got ",
+                        p.velocity_m_s()));
+  }
+
+  // Controls.
+  const v1::SolverControls& c = s.controls();
+  e->Fraction("controls.time_step_safety", c.time_step_safety());
+  e->NonNegative("controls.time_step_s", c.time_step_s());
+  e->NonNegative("controls.end_time_s", c.end_time_s());
+  if (c.series_rows() > static_cast<uint32_t>(limits.max_series_rows)) {
+    e->Add("controls.series_rows",
+           absl::StrCat("must be <= max_series_rows = ", limits.max_series_rows,
+                        ", got ", c.series_rows()));
+  }
+  if (c.snapshot_times_s_size() > limits.max_snapshots) {
+    e->Add("controls.snapshot_times_s",
+           absl::StrCat("must have at most max_snapshots = ", limits.max_snapshots,
+                        " entries, got ", c.snapshot_times_s_size()));
+  }
+  for (int k = 0; k < c.snapshot_times_s_size(); ++k) {
+    e->NonNegative(absl::StrCat("controls.snapshot_times_s[", k, "]"),
+                   c.snapshot_times_s(k));
+  }
+  if (!v1::ZenerUpdate_IsValid(c.zener_update())) {
+    e->Add("controls.zener_update",
+           absl::StrCat("must be BACKWARD_EULER or EXPONENTIAL, got ",
+                        static_cast<int>(c.zener_update())));
+  }
+  e->Positive("controls.perforation_quiet_time_s", c.perforation_quiet_time_s());
+  e->Positive("controls.settle_window_s", c.settle_window_s());
+  e->Positive("controls.settle_tolerance_m_s", c.settle_tolerance_m_s());
+  e->Positive("controls.max_energy_residual", c.max_energy_residual());
+  e->NonNegative("controls.progress_interval_s", c.progress_interval_s());
+
+  // Model options.
+  e->Positive("model.bond_break_factor", s.model().bond_break_factor());
+}
+
+bool Clamped(const v1::Target& t, v1::Edge edge) {
+  return std::find(t.clamped_edges().begin(), t.clamped_edges().end(), edge) !=
+         t.clamped_edges().end();
+}
+
+// Elements along one side: size / L, which must be a whole number (and even
+// when a symmetry plane cuts that side). Returns -1 after adding an error.
+int64_t ElementsAlong(const std::string& path, double size_m, double length_m,
+                      bool on_symmetry_plane, absl::string_view plane,
+                      absl::string_view symmetry, Errors* e) {
+  const double n = size_m / length_m;
+  const double rounded = std::round(n);
+  if (!(n < 4e18) ||
+      std::abs(n - rounded) > kGridTolerance * std::max(1.0, rounded) ||
+      rounded < 1) {
+    e->Add(path, absl::StrCat("must be an integer multiple of the element "
+                              "length ",
+                              length_m, " m, got ", size_m, " m (", n,
+                              " elements)"));
+    return -1;
+  }
+  const auto elements = static_cast<int64_t>(rounded);
+  if (on_symmetry_plane && elements % 2 != 0) {
+    e->Add(path, absl::StrCat("must be an even multiple of the element length ",
+                              length_m, " m under ", symmetry,
+                              " symmetry (a node row on the plane ", plane,
+                              "), got ", elements, " elements"));
+    return -1;
+  }
+  return elements;
+}
+
+// Cross-field rules; only run when every field passed on its own.
+void ValidateGeometry(const v1::Scene& s, const solver::SceneLimits& limits,
+                      Errors* e) {
+  const v1::Target& t = s.target();
+  const double length = s.plies(0).element_length_m();
+  const bool half_x = s.symmetry() == v1::HALF || s.symmetry() == v1::QUARTER;
+  const bool half_y = s.symmetry() == v1::QUARTER;
+  const std::string symmetry = v1::Symmetry_Name(s.symmetry());
+  const int64_t nx = ElementsAlong("target.size_x_m", t.size_x_m(), length,
+                                   half_x, "x = 0", symmetry, e);
+  const int64_t ny = ElementsAlong("target.size_y_m", t.size_y_m(), length,
+                                   half_y, "y = 0", symmetry, e);
+
+  if (half_x && Clamped(t, v1::X_MIN) != Clamped(t, v1::X_MAX)) {
+    e->Add("target.clamped_edges",
+           absl::StrCat(symmetry, " symmetry needs X_MIN and X_MAX both clamped "
+                                  "or both free"));
+  }
+  if (half_y && Clamped(t, v1::Y_MIN) != Clamped(t, v1::Y_MAX)) {
+    e->Add("target.clamped_edges",
+           absl::StrCat(symmetry, " symmetry needs Y_MIN and Y_MAX both clamped "
+                                  "or both free"));
+  }
+
+  const double smallest_side = std::min(t.size_x_m(), t.size_y_m());
+  if (s.projectile().diameter_m() >= smallest_side) {
+    e->Add("projectile.diameter_m",
+           absl::StrCat("must be smaller than the target (min(size_x_m, "
+                        "size_y_m) = ",
+                        smallest_side, " m), got ", s.projectile().diameter_m()));
+  }
+
+  if (nx > 0 && ny > 0) {
+    const double modelled_nx = static_cast<double>(half_x ? nx / 2 : nx) + 1;
+    const double modelled_ny = static_cast<double>(half_y ? ny / 2 : ny) + 1;
+    const double nodes = modelled_nx * modelled_ny * s.plies_size();
+    if (nodes > static_cast<double>(limits.max_nodes)) {
+      e->Add("target", absl::StrCat("the modelled part (", symmetry, ") has ",
+                                    static_cast<int64_t>(nodes),
+                                    " nodes, above the limit max_nodes = ",
+                                    limits.max_nodes));
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Building the solver structs from a valid, normalised scene.
+
+solver::Scene Build(const v1::Scene& s) {
+  solver::Scene out;
+  out.name = s.name();
+  for (const v1::Material& m : s.materials()) {
+    solver::Material& o = out.materials.emplace_back();
+    o.name = m.name();
+    o.law = m.law() == v1::ZENER ? solver::Law::kZener : solver::Law::kElastic;
+    o.k1_pa = m.k1_pa();
+    o.k2_pa = m.k2_pa();
+    o.mu2_pa_s = m.mu2_pa_s();
+    o.elastic_modulus_pa = m.elastic_modulus_pa();
+    o.strength_pa = m.strength_pa();
+    o.density_kg_m3 = m.density_kg_m3();
+    o.strength_weibull_modulus = m.strength_weibull_modulus();
+    o.strength_seed = m.strength_seed();
+  }
+  for (const v1::Ply& p : s.plies()) {
+    solver::Ply& o = out.plies.emplace_back();
+    o.kind = p.kind() == v1::WOVEN ? solver::PlyKind::kWoven
+                                   : solver::PlyKind::kUnidirectional;
+    o.fibres_along_x = p.fibre_direction_deg() == 0;
+    o.fibre_material = static_cast<int>(p.fibre_material());
+    o.resin_material =
+        p.kind() == v1::WOVEN ? -1 : static_cast<int>(p.resin_material());
+    o.element_length_m = p.element_length_m();
+    o.areal_density_kg_m2 = p.areal_density_kg_m2();
+    o.fibre_mass_fraction = p.fibre_mass_fraction();
+  }
+  for (const v1::Interface& f : s.interfaces()) {
+    solver::Interface& o = out.interfaces.emplace_back();
+    o.kind = f.kind() == v1::BONDED ? solver::InterfaceKind::kBonded
+                                    : solver::InterfaceKind::kContactOnly;
+    o.bond_strength_pa = f.bond_strength_pa();
+  }
+  const v1::Target& t = s.target();
+  out.target.size_x_m = t.size_x_m();
+  out.target.size_y_m = t.size_y_m();
+  out.target.clamped_x_min = Clamped(t, v1::X_MIN);
+  out.target.clamped_x_max = Clamped(t, v1::X_MAX);
+  out.target.clamped_y_min = Clamped(t, v1::Y_MIN);
+  out.target.clamped_y_max = Clamped(t, v1::Y_MAX);
+  switch (s.symmetry()) {
+    case v1::HALF: out.symmetry = solver::Symmetry::kHalf; break;
+    case v1::QUARTER: out.symmetry = solver::Symmetry::kQuarter; break;
+    default: out.symmetry = solver::Symmetry::kFull; break;
+  }
+  const v1::Projectile& p = s.projectile();
+  out.projectile.diameter_m = p.diameter_m();
+  out.projectile.mass_kg = p.mass_kg();
+  out.projectile.velocity_m_s = p.velocity_m_s();
+  out.projectile.prescribed_velocity = p.prescribed_velocity();
+  const v1::SolverControls& c = s.controls();
+  out.controls.time_step_safety = c.time_step_safety();
+  out.controls.time_step_s = c.time_step_s();
+  out.controls.allow_unstable_step = c.allow_unstable_step();
+  out.controls.end_time_s = c.end_time_s();
+  out.controls.series_rows = static_cast<int>(c.series_rows());
+  out.controls.snapshot_times_s.assign(c.snapshot_times_s().begin(),
+                                       c.snapshot_times_s().end());
+  out.controls.zener_update = c.zener_update() == v1::EXPONENTIAL
+                                  ? solver::ZenerUpdate::kExponential
+                                  : solver::ZenerUpdate::kBackwardEuler;
+  out.controls.perforation_quiet_time_s = c.perforation_quiet_time_s();
+  out.controls.settle_window_s = c.settle_window_s();
+  out.controls.settle_tolerance_m_s = c.settle_tolerance_m_s();
+  out.controls.max_energy_residual = c.max_energy_residual();
+  out.controls.progress_interval_s = c.progress_interval_s();
+  out.model.bond_break_factor = s.model().bond_break_factor();
+  out.model.bond_break_both_directions = s.model().bond_break_both_directions();
+  out.model.sphere_contacts_impact_ply_only =
+      s.model().sphere_contacts_impact_ply_only();
+  return out;
+}
+
+// The solver's own estimate: stable step and step count.
+absl::Status CheckEstimate(const solver::Scene& scene,
+                           const solver::SceneLimits& limits) {
+  absl::StatusOr<solver::SceneEstimate> estimate = solver::EstimateScene(scene);
+  if (absl::IsUnimplemented(estimate.status())) return absl::OkStatus();
+  if (!estimate.ok()) {
+    const absl::string_view message = estimate.status().message();
+    const bool has_path = absl::StartsWith(message, "controls.");
+    const bool about_step =
+        absl::StrContains(absl::AsciiStrToLower(message), "step");
+    if (absl::IsInvalidArgument(estimate.status()) && about_step && !has_path) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("controls.time_step_s: ", message));
+    }
+    return estimate.status();
+  }
+  if (estimate->max_steps > limits.max_steps) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "controls.end_time_s: needs ", estimate->max_steps, " steps (end time ",
+        estimate->end_time_s, " s / time step ", estimate->time_step_s,
+        " s), above the limit max_steps = ", limits.max_steps));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<solver::Scene> SceneFromProto(const v1::Scene& scene,
+                                             const solver::SceneLimits& limits) {
+  v1::Scene filled = scene;
+  FillDefaults(&filled);
+  Errors errors;
+  ValidateFields(filled, limits, &errors);
+  if (!errors.empty()) return errors.ToStatus();
+  ValidateGeometry(filled, limits, &errors);
+  if (!errors.empty()) return errors.ToStatus();
+  Canonicalize(&filled);
+  solver::Scene out = Build(filled);
+  if (absl::Status s = CheckEstimate(out, limits); !s.ok()) return s;
+  return out;
+}
+
+v1::Scene NormalizedScene(const v1::Scene& scene) {
+  v1::Scene out = scene;
+  FillDefaults(&out);
+  Canonicalize(&out);
+  return out;
+}
+
+std::string CanonicalSceneBytes(const v1::Scene& scene) {
+  v1::Scene canonical = NormalizedScene(scene);
+  canonical.clear_name();
+  for (v1::Material& m : *canonical.mutable_materials()) m.clear_name();
+  std::string bytes;
+  {
+    google::protobuf::io::StringOutputStream raw(&bytes);
+    google::protobuf::io::CodedOutputStream coded(&raw);
+    coded.SetSerializationDeterministic(true);
+    canonical.SerializeToCodedStream(&coded);
+  }  // the coded stream flushes into `bytes` here
+  return bytes;
+}
+
+std::string SceneHash(const v1::Scene& scene) {
+  Sha256 hasher;
+  hasher.Update(CanonicalSceneBytes(scene));
+  hasher.Update("\n");
+  hasher.Update(solver::SolverVersion());
+  const Sha256::Digest digest = hasher.Finish();
+  return ToHex(digest.data(), digest.size());
+}
+
+}  // namespace laminate::convert

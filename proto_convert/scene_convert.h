@@ -1,0 +1,68 @@
+// The Protobuf scene (laminate.v1.Scene, what users write) -> the solver's
+// plain scene structs, validated once here so the solver can trust its input.
+// Every error names the field path and the rule, e.g.
+//   plies[1].element_length_m: must be > 0, got 0
+//   materials[0].k1_pa: must be finite and > 0, got nan
+//   interfaces: must have plies-1 = 1 entries, got 0
+// Several errors are reported together, separated by "; ".
+#ifndef LAMINATE_PROTO_CONVERT_SCENE_CONVERT_H_
+#define LAMINATE_PROTO_CONVERT_SCENE_CONVERT_H_
+
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "laminate/v1/scene.pb.h"
+#include "solver/scene.h"
+
+namespace laminate::convert {
+
+// The defaults that a 0 / UNSPECIFIED field means (see the comments in
+// proto/laminate/v1/scene.proto). Fields not listed have no default: 0 there
+// is a value, and validation decides whether it is allowed.
+namespace scene_defaults {
+inline constexpr double kTimeStepSafety = 0.9;
+inline constexpr double kBondBreakFactor = 1.0;
+inline constexpr double kMaxEnergyResidual = 0.05;
+inline constexpr uint32_t kSeriesRows = 1000;
+inline constexpr double kPerforationQuietTimeS = 20e-6;
+inline constexpr double kSettleWindowS = 50e-6;
+inline constexpr double kSettleToleranceMS = 0.05;
+}  // namespace scene_defaults
+
+// Highest impact speed accepted (m/s); far above any ballistic case.
+inline constexpr double kMaxProjectileVelocityMS = 20000.0;
+
+// Fills defaults, validates every field against the rules and `limits`, and
+// builds the solver scene. Also asks laminate::solver::EstimateScene for the
+// stable step and step count (an error about the step is reported under
+// `controls.time_step_s`; an Unimplemented solver is ignored) and refuses
+// more than limits.max_steps steps.
+// Errors: InvalidArgument naming the field path(s).
+absl::StatusOr<solver::Scene> SceneFromProto(const v1::Scene& scene,
+                                             const solver::SceneLimits& limits = {});
+
+// The scene with every documented default written out, and everything that
+// cannot change a result put in one canonical form, so that two scenes that
+// mean the same thing compare equal (and hash equal):
+//  - 0 / UNSPECIFIED fields that have a default get it (scene_defaults);
+//  - fields the chosen option ignores are cleared: k1/k2/mu2 of an ELASTIC
+//    material, elastic_modulus_pa of a ZENER one, the Weibull modulus and
+//    seed when they are unused, resin_material and fibre_direction_deg of a
+//    WOVEN ply, bond_strength_pa of a CONTACT_ONLY interface;
+//  - clamped_edges and snapshot_times_s are sorted, duplicates dropped;
+//  - -0.0 becomes 0.0.
+// Works on any scene, valid or not (nothing is checked).
+v1::Scene NormalizedScene(const v1::Scene& scene);
+
+// The deterministic binary serialisation of NormalizedScene(scene) with the
+// labels (Scene.name, Material.name) cleared: the bytes that SceneHash hashes.
+std::string CanonicalSceneBytes(const v1::Scene& scene);
+
+// The cache key of a scene's results: lower-case hex SHA-256 of
+//   CanonicalSceneBytes(scene) + "\n" + laminate::solver::SolverVersion().
+// Names are labels and do not change the hash; every other value does.
+std::string SceneHash(const v1::Scene& scene);
+
+}  // namespace laminate::convert
+
+#endif  // LAMINATE_PROTO_CONVERT_SCENE_CONVERT_H_

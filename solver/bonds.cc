@@ -1,0 +1,110 @@
+#include "solver/bonds.h"
+
+#include <algorithm>
+
+namespace laminate::solver::internal {
+
+bool BondStage::Breaks(const PlyState& a, const PlyState& b, const BondedInterface& bi,
+                       int n) const {
+  const double dx = b.x[n] - a.x[n], dy = b.y[n] - a.y[n], dz = b.z[n] - a.z[n];
+  // delta is the same for every node: a node on a symmetry plane has half the
+  // bond area and half the mass.
+  const double delta = bi.delta_debond_m;
+  const bool opening = dz > 0.0;
+  return (opening || both_directions_) && dx * dx + dy * dy + dz * dz > delta * delta;
+}
+
+void BondStage::Rows(std::vector<PlyState>& plies, BondedInterface& bi, int j0, int j1) {
+  PlyState& a = plies[bi.upper];
+  PlyState& b = plies[bi.upper + 1];
+  const int nx = a.nx;
+  for (int j = j0; j < j1; ++j) {
+    bool debonded = false;
+    for (int n = j * nx, end = n + nx; n < end; ++n) {
+      if (!bi.bonded[n]) continue;
+      if (Breaks(a, b, bi, n)) {
+        bi.bonded[n] = 0;
+        debonded = true;
+        continue;
+      }
+      const double w = a.mass[n] + b.mass[n];
+      const double ca = a.mass[n] / w, cb = b.mass[n] / w;
+      const double x = ca * a.x[n] + cb * b.x[n];
+      const double y = ca * a.y[n] + cb * b.y[n];
+      const double z = ca * a.z[n] + cb * b.z[n];
+      const double vx = ca * a.vx[n] + cb * b.vx[n];
+      const double vy = ca * a.vy[n] + cb * b.vy[n];
+      const double vz = ca * a.vz[n] + cb * b.vz[n];
+      a.x[n] = b.x[n] = x, a.y[n] = b.y[n] = y, a.z[n] = b.z[n] = z;
+      a.vx[n] = b.vx[n] = vx, a.vy[n] = b.vy[n] = vy, a.vz[n] = b.vz[n] = vz;
+    }
+    bi.row_new_debond[j] = debonded;
+  }
+}
+
+double BondStage::CorrectionLoss(
+    const std::vector<PlyState>& plies, const BondedInterface& bi,
+    const std::vector<const std::vector<VelocityCorrection>*>& corrections) {
+  // Gather the corrections of each bonded pair's two nodes.
+  touched_.clear();
+  const int n_nodes = plies[bi.upper].nodes();
+  if (ca_.size() < 3 * static_cast<size_t>(n_nodes)) {
+    ca_.assign(3 * n_nodes, 0.0);
+    cb_.assign(3 * n_nodes, 0.0);
+  }
+  for (const auto* list : corrections) {
+    for (const VelocityCorrection& c : *list) {
+      if (c.ply != bi.upper && c.ply != bi.upper + 1) continue;
+      if (!bi.bonded[c.node]) continue;
+      std::vector<double>& dst = c.ply == bi.upper ? ca_ : cb_;
+      dst[3 * c.node] += c.dvx, dst[3 * c.node + 1] += c.dvy, dst[3 * c.node + 2] += c.dvz;
+      touched_.push_back(c.node);
+    }
+  }
+  std::sort(touched_.begin(), touched_.end());
+  touched_.erase(std::unique(touched_.begin(), touched_.end()), touched_.end());
+  const PlyState& a = plies[bi.upper];
+  const PlyState& b = plies[bi.upper + 1];
+  double lost = 0.0;
+  for (int n : touched_) {
+    double* pa = &ca_[3 * n];
+    double* pb = &cb_[3 * n];
+    if (!Breaks(a, b, bi, n)) {
+      const double mu = a.mass[n] * b.mass[n] / (a.mass[n] + b.mass[n]);
+      const double rx = a.vx[n] - b.vx[n], ry = a.vy[n] - b.vy[n], rz = a.vz[n] - b.vz[n];
+      lost += 0.5 * mu * (rx * (pa[0] - pb[0]) + ry * (pa[1] - pb[1]) + rz * (pa[2] - pb[2]));
+    }
+    pa[0] = pa[1] = pa[2] = pb[0] = pb[1] = pb[2] = 0.0;
+  }
+  return lost;
+}
+
+BondStepResult BondStage::Apply(
+    ThreadPool& pool, std::vector<PlyState>& plies, BondedInterface& bi,
+    const std::vector<const std::vector<VelocityCorrection>*>& corrections) {
+  bi.merge_lost_j += CorrectionLoss(plies, bi, corrections);
+  const int ny = plies[bi.upper].ny;
+  const int tasks = (ny + rows_per_task_ - 1) / rows_per_task_;
+  pool.ParallelFor(tasks, [&](int t) {
+    Rows(plies, bi, t * rows_per_task_, std::min(ny, (t + 1) * rows_per_task_));
+  });
+  BondStepResult r;
+  const int nx = plies[bi.upper].nx;
+  for (int j = 0; j < ny; ++j) {
+    if (!bi.row_new_debond[j]) continue;
+    bi.row_new_debond[j] = 0;
+    // The new debonded nodes of this row, in index order (deterministic).
+    for (int n = j * nx; n < (j + 1) * nx; ++n) {
+      if (bi.bonded[n] || bi.bond_area_m2[n] == 0.0) continue;
+      bi.debonded_nodes.push_back(n);
+      bi.debonded_area_m2 += bi.bond_area_m2[n];
+      bi.bond_area_m2[n] = 0.0;  // counted once
+      ++r.new_debonds;
+    }
+  }
+  return r;
+}
+
+double BondStage::MergeLost(const BondedInterface& bi) { return bi.merge_lost_j; }
+
+}  // namespace laminate::solver::internal

@@ -1,0 +1,191 @@
+#include "solver/builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "absl/strings/str_format.h"
+#include "solver/fibre_elements.h"
+#include "solver/time_step.h"
+
+namespace laminate::solver::internal {
+namespace {
+
+// splitmix64: a seeded, portable stream for per-element strength scatter.
+uint64_t Mix(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, double area,
+                   ElementSet& s, double dt, uint64_t stream) {
+  s.is_fibre = is_fibre;
+  s.area_m2 = area;
+  s.law = mat.law == Law::kZener ? ElementLaw::kZener : ElementLaw::kElastic;
+  s.modulus_pa = mat.InstantaneousModulus();
+  if (s.law == ElementLaw::kZener) {
+    s.zener = {mat.k1_pa, mat.k2_pa, mat.mu2_pa_s};
+    s.exponential = scene.controls.zener_update == ZenerUpdate::kExponential;
+    s.zc = s.exponential ? ZenerCoefficients::Exponential(s.zener, dt)
+                         : ZenerCoefficients::BackwardEuler(s.zener, dt);
+    s.eps2.assign(s.count(), 0.0);
+    if (s.exponential) s.eps_old.assign(s.count(), 0.0);
+  }
+  s.can_fail = mat.strength_pa > 0;
+  s.strength_pa = mat.strength_pa;
+  if (s.can_fail && mat.strength_weibull_modulus > 0) {
+    // Weibull with modulus w, scaled to mean 1: W = (-ln U)^(1/w) / Gamma(1 + 1/w).
+    const double w = mat.strength_weibull_modulus;
+    const double g = std::tgamma(1.0 + 1.0 / w);
+    s.strength.resize(s.count());
+    for (int e = 0; e < s.count(); ++e) {
+      const uint64_t r = Mix(mat.strength_seed ^ Mix(stream * 0x100000001ULL + e));
+      const double u = (static_cast<double>(r >> 11) + 0.5) * 0x1.0p-53;
+      s.strength[e] = mat.strength_pa * std::pow(-std::log(u), 1.0 / w) / g;
+    }
+  }
+  s.rows.dissipated_j.assign(s.nj, 0.0);
+  s.rows.released_j.assign(s.nj, 0.0);
+  s.rows.failed_weight.assign(s.nj, 0.0);
+  s.rows.stored_j.assign(s.nj, 0.0);
+  s.rows.new_failures.assign(s.nj, 0);
+}
+
+}  // namespace
+
+double DefaultEndTime(const Scene& scene) {
+  // Long enough for the slowest interesting event: the projectile travelling
+  // twice the smaller half-span, plus the wave crossing time.
+  const double half = 0.5 * std::min(scene.target.size_x_m, scene.target.size_y_m);
+  return 2.0 * 2.0 * half / scene.projectile.velocity_m_s + 100e-6;
+}
+
+absl::StatusOr<Model> BuildModel(const Scene& scene) {
+  Model m;
+  auto step = ChooseTimeStep(scene);
+  if (!step.ok()) return step.status();
+  m.dt_s = step->chosen_s;
+  m.stable_dt_s = step->stable_s;
+  m.end_time_s = scene.controls.end_time_s > 0 ? scene.controls.end_time_s : DefaultEndTime(scene);
+  m.max_steps = static_cast<int64_t>(std::ceil(m.end_time_s / m.dt_s - 1e-9));
+
+  const bool sym_x = scene.symmetry != Symmetry::kFull;
+  const bool sym_y = scene.symmetry == Symmetry::kQuarter;
+  m.symmetry_multiplier = (sym_x ? 2.0 : 1.0) * (sym_y ? 2.0 : 1.0);
+  const double l = scene.plies[0].element_length_m;
+  const int ex_total = static_cast<int>(std::lround(scene.target.size_x_m / l));
+  const int ey_total = static_cast<int>(std::lround(scene.target.size_y_m / l));
+  const int nx = sym_x ? ex_total / 2 + 1 : ex_total + 1;
+  const int ny = sym_y ? ey_total / 2 + 1 : ey_total + 1;
+  const double x_origin = sym_x ? 0.0 : -0.5 * ex_total * l;
+  const double y_origin = sym_y ? 0.0 : -0.5 * ey_total * l;
+  const Target& tg = scene.target;
+  if (sym_x) m.modules.push_back("symmetry_x");
+  if (sym_y) m.modules.push_back("symmetry_y");
+  if (tg.clamped_x_min || tg.clamped_x_max || tg.clamped_y_min || tg.clamped_y_max)
+    m.modules.push_back("clamps");
+
+  for (size_t k = 0; k < scene.plies.size(); ++k) {
+    const Ply& sp = scene.plies[k];
+    const PlySection sec = ComputePlySection(scene, sp);
+    internal::PlyState p;
+    p.nx = nx, p.ny = ny, p.element_length_m = l;
+    p.sym_x = sym_x, p.sym_y = sym_y;
+    const int n = nx * ny;
+    p.x.resize(n), p.y.resize(n), p.z.assign(n, 0.0);
+    p.vx.assign(n, 0.0), p.vy.assign(n, 0.0), p.vz.assign(n, 0.0);
+    p.x0.resize(n), p.y0.resize(n), p.mass.resize(n), p.dt_over_m.resize(n);
+    p.prev_vx.assign(n, 0.0), p.prev_vy.assign(n, 0.0), p.prev_vz.assign(n, 0.0);
+    for (int j = 0; j < ny; ++j) {
+      for (int i = 0; i < nx; ++i) {
+        const int idx = j * nx + i;
+        p.x[idx] = p.x0[idx] = x_origin + i * l;
+        p.y[idx] = p.y0[idx] = y_origin + j * l;
+        double w = 1.0;
+        if (sym_x && i == 0) w *= 0.5;
+        if (sym_y && j == 0) w *= 0.5;
+        p.mass[idx] = w * sec.node_mass_kg;
+        const bool clamped = (i == nx - 1 && tg.clamped_x_max) ||
+                             (!sym_x && i == 0 && tg.clamped_x_min) ||
+                             (j == ny - 1 && tg.clamped_y_max) ||
+                             (!sym_y && j == 0 && tg.clamped_y_min);
+        p.dt_over_m[idx] = clamped ? 0.0 : m.dt_s / p.mass[idx];
+      }
+    }
+    p.ex.along_x = true, p.ex.ni = nx - 1, p.ex.nj = ny, p.ex.rest_length_m = l;
+    p.ey.along_x = false, p.ey.ni = nx, p.ey.nj = ny - 1, p.ey.rest_length_m = l;
+    // Elements on a symmetry line carry half the area.
+    p.ex.factor.assign(p.ex.count(), 1.0);
+    p.ey.factor.assign(p.ey.count(), 1.0);
+    if (sym_y) std::fill(p.ex.factor.begin(), p.ex.factor.begin() + p.ex.ni, 0.5);
+    if (sym_x)
+      for (int j = 0; j < p.ey.nj; ++j) p.ey.factor[j * p.ey.ni] = 0.5;
+
+    const Material& fibre = scene.materials[sp.fibre_material];
+    ElementSet& along = sp.fibres_along_x ? p.ex : p.ey;
+    ElementSet& across = sp.fibres_along_x ? p.ey : p.ex;
+    SetupElements(scene, fibre, true, sec.fibre_area_m2, along, m.dt_s, 2 * k);
+    if (sp.kind == PlyKind::kWoven) {
+      SetupElements(scene, fibre, true, sec.fibre_area_m2, across, m.dt_s, 2 * k + 1);
+    } else {
+      SetupElements(scene, scene.materials[sp.resin_material], false, sec.resin_area_m2, across,
+                    m.dt_s, 2 * k + 1);
+    }
+    for (const ElementSet* s : {&p.ex, &p.ey}) {
+      const std::string name = absl::StrFormat("ply%d.%s:%s", k, s->along_x ? "x" : "y",
+                                               ElementSetModuleName(*s));
+      m.modules.push_back(s->can_fail ? name + "+failure" : name);
+    }
+    m.nodes += n;
+    m.elements += p.ex.count() + p.ey.count();
+    m.plies.push_back(std::move(p));
+  }
+  m.centre_node = (sym_y ? 0 : ny / 2) * nx + (sym_x ? 0 : nx / 2);
+
+  for (size_t k = 0; k + 1 < scene.plies.size(); ++k) {
+    const Interface& si = scene.interfaces[k];
+    BondedInterface bi;
+    bi.upper = static_cast<int>(k);
+    const int n = nx * ny;
+    bi.nearest.resize(n);
+    for (int i = 0; i < n; ++i) bi.nearest[i] = i;
+    bi.row_new_debond.assign(ny, 0);
+    if (si.kind == InterfaceKind::kBonded) {
+      bi.has_bonds = true;
+      bi.bonded.assign(n, 1);
+      bi.bond_area_m2.resize(n);
+      for (int idx = 0; idx < n; ++idx)
+        bi.bond_area_m2[idx] = l * l * m.plies[k].mass[idx] / ComputePlySection(scene, scene.plies[k]).node_mass_kg;
+      // eq. (8) with the mean full node mass of the pair.
+      const double mn = 0.5 * (ComputePlySection(scene, scene.plies[k]).node_mass_kg +
+                               ComputePlySection(scene, scene.plies[k + 1]).node_mass_kg);
+      bi.delta_debond_m = scene.model.bond_break_factor * si.bond_strength_pa * (l * m.dt_s) *
+                          (l * m.dt_s) / mn;
+      m.modules.push_back(absl::StrFormat("bonds%d", k));
+    } else {
+      bi.bonded.assign(n, 0);
+      bi.bond_area_m2.assign(n, 0.0);
+      for (int idx = 0; idx < n; ++idx) bi.debonded_nodes.push_back(idx);
+    }
+    m.modules.push_back(absl::StrFormat("ply_contact%d", k));
+    m.interfaces.push_back(std::move(bi));
+  }
+
+  const Projectile& pr = scene.projectile;
+  m.projectile.radius_m = 0.5 * pr.diameter_m;
+  m.projectile.mass_kg = pr.mass_kg / m.symmetry_multiplier;
+  m.projectile.z_m = -m.projectile.radius_m;  // just touching the target at z = 0
+  m.projectile.vz_m_s = pr.velocity_m_s;
+  m.projectile.prescribed = pr.prescribed_velocity;
+  m.modules.push_back(pr.prescribed_velocity ? "sphere_contact(prescribed)" : "sphere_contact");
+  if (scene.model.sphere_contacts_impact_ply_only) {
+    m.contact_plies = {0};
+  } else {
+    for (size_t k = 0; k < scene.plies.size(); ++k) m.contact_plies.push_back(static_cast<int>(k));
+  }
+  return m;
+}
+
+}  // namespace laminate::solver::internal

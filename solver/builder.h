@@ -1,0 +1,36 @@
+// Scene -> the working model, with only the modules the scene enables: a
+// lone elastic ply without failure gets elastic element kernels and no bond,
+// inter-ply, viscous or failure code at all.
+#ifndef LAMINATE_SOLVER_BUILDER_H_
+#define LAMINATE_SOLVER_BUILDER_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "solver/model.h"
+#include "solver/scene.h"
+#include "solver/sphere_contact.h"
+
+namespace laminate::solver::internal {
+
+struct Model {
+  std::vector<PlyState> plies;
+  std::vector<BondedInterface> interfaces;
+  ProjectileState projectile;
+  double symmetry_multiplier = 1;  // full-target = multiplier x modelled
+  double dt_s = 0, stable_dt_s = 0;
+  double end_time_s = 0;
+  int64_t max_steps = 0;
+  int centre_node = 0;  // impact-ply node on the axis
+  std::vector<int> contact_plies;
+  std::vector<std::string> modules;
+  int64_t nodes = 0, elements = 0;
+};
+
+double DefaultEndTime(const Scene& scene);
+absl::StatusOr<Model> BuildModel(const Scene& scene);
+
+}  // namespace laminate::solver::internal
+
+#endif  // LAMINATE_SOLVER_BUILDER_H_

@@ -1,0 +1,154 @@
+#include "solver/energy_ledger.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "solver/bonds.h"
+
+namespace laminate::solver::internal {
+
+ForceTotals SumForceTallies(const std::vector<PlyState>& plies) {
+  ForceTotals f;
+  for (const PlyState& p : plies) {
+    for (const ElementSet* s : {&p.ex, &p.ey}) {
+      for (double v : s->rows.stored_j) f.elastic_j += v;
+      for (double v : s->rows.dissipated_j) f.viscous_j += v;
+      for (double v : s->rows.released_j) f.released_j += v;
+    }
+  }
+  return f;
+}
+
+double StoredEnergyNow(const std::vector<PlyState>& plies) {
+  double u = 0;
+  for (const PlyState& p : plies) {
+    for (const ElementSet* s : {&p.ex, &p.ey}) {
+      const double vol = s->area_m2 * s->rest_length_m;
+      for (int j = 0; j < s->nj; ++j) {
+        for (int i = 0; i < s->ni; ++i) {
+          const int e = j * s->ni + i;
+          if (s->factor[e] == 0.0) continue;
+          const int a = j * p.nx + i;
+          const int b = s->along_x ? a + 1 : a + p.nx;
+          const double dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a], dz = p.z[b] - p.z[a];
+          const double eps = std::sqrt(dx * dx + dy * dy + dz * dz) / s->rest_length_m - 1.0;
+          double w;
+          if (s->law == ElementLaw::kZener) {
+            w = ZenerEnergyDensity(s->zener, eps, s->eps2[e]);
+          } else {
+            const double ep = std::max(eps, 0.0);
+            w = 0.5 * s->modulus_pa * ep * ep;
+          }
+          u += vol * s->factor[e] * w;
+        }
+      }
+    }
+  }
+  return u;
+}
+
+double TargetKinetic(const std::vector<PlyState>& plies) {
+  double k = 0;
+  for (const PlyState& p : plies) {
+    for (int n = 0; n < p.nodes(); ++n)
+      k += 0.5 * p.mass[n] * (p.vx[n] * p.vx[n] + p.vy[n] * p.vy[n] + p.vz[n] * p.vz[n]);
+  }
+  return k;
+}
+
+double MergeLost(const std::vector<BondedInterface>& interfaces) {
+  double s = 0;
+  for (const auto& bi : interfaces)
+    if (bi.has_bonds) s += BondStage::MergeLost(bi);
+  return s;
+}
+
+void LedgerRow::Close() {
+  residual_j = initial_j + external_j -
+               (projectile_kinetic_j + target_kinetic_j + elastic_j + viscous_j + released_j +
+                merge_j + sphere_j + ply_contact_j);
+}
+
+double LedgerRow::RelativeResidual() const {
+  const double in = initial_j + external_j;
+  return in > 0 ? std::abs(residual_j) / in : std::abs(residual_j);
+}
+
+const char* LedgerRow::FirstNonFinite() const {
+  if (!std::isfinite(projectile_kinetic_j)) return "projectile kinetic energy";
+  if (!std::isfinite(target_kinetic_j)) return "target kinetic energy (node velocities)";
+  if (!std::isfinite(elastic_j)) return "stored elastic energy (node positions)";
+  if (!std::isfinite(viscous_j)) return "viscous dissipation";
+  if (!std::isfinite(merge_j)) return "bond merge loss";
+  if (!std::isfinite(sphere_j)) return "sphere contact loss";
+  if (!std::isfinite(ply_contact_j)) return "ply contact loss";
+  if (!std::isfinite(residual_j)) return "energy residual";
+  return "";
+}
+
+bool LedgerRow::Finite() const { return FirstNonFinite()[0] == '\0'; }
+
+EnergyLedger LedgerRow::ToLedger(double k) const {
+  EnergyLedger l;
+  l.initial_kinetic_j = k * initial_j;
+  l.external_work_j = k * external_j;
+  l.projectile_kinetic_j = k * projectile_kinetic_j;
+  l.target_kinetic_j = k * target_kinetic_j;
+  l.elastic_stored_j = k * elastic_j;
+  l.viscous_dissipated_j = k * viscous_j;
+  l.failure_released_j = k * released_j;
+  l.bond_merge_lost_j = k * merge_j;
+  l.sphere_contact_lost_j = k * sphere_j;
+  l.ply_contact_lost_j = k * ply_contact_j;
+  l.residual_j = k * residual_j;
+  return l;
+}
+
+void LedgerSampler::Begin(const std::vector<PlyState>& plies,
+                          const std::vector<BondedInterface>& interfaces,
+                          const ProjectileState& proj, const LossTotals& losses, double t) {
+  pending_ = true;
+  t_ = t;
+  at_begin_ = latest_;
+  row_ = {};
+  row_.initial_j = losses.initial_kinetic_j;
+  row_.external_j = losses.external_j;
+  row_.projectile_kinetic_j = proj.prescribed ? losses.initial_kinetic_j
+                                              : 0.5 * proj.mass_kg * proj.vz_m_s * proj.vz_m_s;
+  row_.target_kinetic_j = TargetKinetic(plies);
+  row_.merge_j = MergeLost(interfaces);
+  row_.sphere_j = losses.sphere_j;
+  row_.ply_contact_j = losses.ply_contact_j;
+}
+
+LedgerRow LedgerSampler::Finish() {
+  pending_ = false;
+  LedgerRow r = row_;
+  r.elastic_j = 0.5 * (at_begin_.elastic_j + latest_.elastic_j);
+  r.viscous_j = 0.5 * (at_begin_.viscous_j + latest_.viscous_j);
+  r.released_j = 0.5 * (at_begin_.released_j + latest_.released_j);
+  r.Close();
+  return r;
+}
+
+LedgerRow LedgerSampler::Direct(const std::vector<PlyState>& plies,
+                                const std::vector<BondedInterface>& interfaces,
+                                const ProjectileState& proj, const LossTotals& losses) {
+  LedgerRow r;
+  r.initial_j = losses.initial_kinetic_j;
+  r.external_j = losses.external_j;
+  r.projectile_kinetic_j = proj.prescribed ? losses.initial_kinetic_j
+                                           : 0.5 * proj.mass_kg * proj.vz_m_s * proj.vz_m_s;
+  r.target_kinetic_j = TargetKinetic(plies);
+  const ForceTotals f = SumForceTallies(plies);
+  r.elastic_j = StoredEnergyNow(plies);
+  r.viscous_j = f.viscous_j;
+  r.released_j = f.released_j;
+  r.merge_j = MergeLost(interfaces);
+  r.sphere_j = losses.sphere_j;
+  r.ply_contact_j = losses.ply_contact_j;
+  r.Close();
+  return r;
+}
+
+}  // namespace laminate::solver::internal

@@ -1,0 +1,79 @@
+// The energy ledger (SPEC §8), the run's stability and accuracy watchdog:
+//   initial kinetic + external work
+//     = projectile kinetic + target kinetic + stored elastic + viscous
+//       + released by failures + lost in bond merges, sphere and ply contact
+//       + residual.
+// Central differences keep velocities at half steps, so a sample combines the
+// kinetic energy at t_n+1/2 with the mean of the stored energy (and of the
+// dissipation and release tallies) at t_n and t_n+1; for a linear network this
+// pairing is conserved to O(dt^2) without drift, so the residual measures the
+// corrections and the instabilities, not the time stagger.
+#ifndef LAMINATE_SOLVER_ENERGY_LEDGER_H_
+#define LAMINATE_SOLVER_ENERGY_LEDGER_H_
+
+#include <vector>
+
+#include "solver/model.h"
+#include "solver/run_result.h"
+#include "solver/sphere_contact.h"
+
+namespace laminate::solver::internal {
+
+// Accumulated by the serial stages.
+struct LossTotals {
+  double initial_kinetic_j = 0;  // modelled part
+  double external_j = 0;
+  double sphere_j = 0;
+  double ply_contact_j = 0;
+};
+
+// Sums that the element pass leaves in the row tallies.
+struct ForceTotals {
+  double elastic_j = 0, viscous_j = 0, released_j = 0;
+};
+ForceTotals SumForceTallies(const std::vector<PlyState>& plies);
+// Stored energy evaluated directly from the current positions and states.
+double StoredEnergyNow(const std::vector<PlyState>& plies);
+double TargetKinetic(const std::vector<PlyState>& plies);
+double MergeLost(const std::vector<BondedInterface>& interfaces);
+
+struct LedgerRow {
+  double initial_j = 0, external_j = 0;
+  double projectile_kinetic_j = 0, target_kinetic_j = 0;
+  double elastic_j = 0, viscous_j = 0, released_j = 0;
+  double merge_j = 0, sphere_j = 0, ply_contact_j = 0;
+  double residual_j = 0;
+
+  void Close();  // computes residual_j
+  double RelativeResidual() const;
+  bool Finite() const;
+  const char* FirstNonFinite() const;
+  EnergyLedger ToLedger(double multiplier) const;
+};
+
+class LedgerSampler {
+ public:
+  bool pending() const { return pending_; }
+  double time_s() const { return t_; }
+  // After the element pass of every energy step.
+  void OnForces(const ForceTotals& f) { latest_ = f; }
+  // At a sample step, after the corrections: kinetic at t + dt/2.
+  void Begin(const std::vector<PlyState>& plies, const std::vector<BondedInterface>& interfaces,
+             const ProjectileState& proj, const LossTotals& losses, double t);
+  // At the next step, after its element pass.
+  LedgerRow Finish();
+  // The state at the end of the run, evaluated directly.
+  static LedgerRow Direct(const std::vector<PlyState>& plies,
+                          const std::vector<BondedInterface>& interfaces,
+                          const ProjectileState& proj, const LossTotals& losses);
+
+ private:
+  bool pending_ = false;
+  double t_ = 0;
+  ForceTotals latest_, at_begin_;
+  LedgerRow row_;
+};
+
+}  // namespace laminate::solver::internal
+
+#endif  // LAMINATE_SOLVER_ENERGY_LEDGER_H_

@@ -1,0 +1,145 @@
+#include "solver/fibre_elements.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace laminate::solver::internal {
+namespace {
+
+enum class Kind { kElastic, kZenerBE, kZenerExp };
+
+// Stress of one element and its new Kelvin-Voigt strain (Zener only).
+template <Kind kKind>
+inline double Stress(const ElementSet& s, double eps, double e2_old, double eps_prev,
+                     double* e2_new) {
+  if constexpr (kKind == Kind::kElastic) {
+    *e2_new = 0.0;
+    return s.modulus_pa * std::max(eps, 0.0);  // tension only
+  } else {
+    // eq. (10) in Kelvin-Voigt form (see zener.h).
+    double taut = s.zc.a * e2_old + s.zc.b * eps;
+    if constexpr (kKind == Kind::kZenerExp) taut += s.zc.d * eps_prev;
+    const double slack = s.zc.c * e2_old;
+    const bool is_taut = eps > taut;
+    *e2_new = is_taut ? taut : slack;
+    return is_taut ? s.modulus_pa * (eps - taut) : 0.0;
+  }
+}
+
+template <Kind kKind>
+inline double EnergyDensity(const ElementSet& s, double eps, double e2) {
+  if constexpr (kKind == Kind::kElastic) {
+    const double e = std::max(eps, 0.0);
+    return 0.5 * s.modulus_pa * e * e;
+  } else {
+    return ZenerEnergyDensity(s.zener, eps, e2);
+  }
+}
+
+// One copy of each kernel (noinline): the same row computed on any thread, in
+// the pre-pass or the main pass, runs the same instructions, so the per-row
+// sums have the same bits whatever the thread count.
+template <Kind kKind, bool kFail, bool kScatter, bool kEnergy>
+__attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int n,
+                                          const ElementEnds& p, double dt, double* __restrict fx,
+                                          double* __restrict fy, double* __restrict fz) {
+  const double inv_l0 = 1.0 / set.rest_length_m;
+  const double area = set.area_m2;
+  const double volume = set.area_m2 * set.rest_length_m;
+  const double mu2_over_dt = kKind == Kind::kElastic ? 0.0 : set.zener.mu2 / dt;
+  const double uniform_strength = set.strength_pa;
+  double* __restrict factor = set.factor.data() + e0;
+  double* __restrict eps2 = kKind == Kind::kElastic ? nullptr : set.eps2.data() + e0;
+  double* __restrict eps_old = kKind == Kind::kZenerExp ? set.eps_old.data() + e0 : nullptr;
+  const double* __restrict strength = kScatter ? set.strength.data() + e0 : nullptr;
+  const double* __restrict ax = p.ax;
+  const double* __restrict ay = p.ay;
+  const double* __restrict az = p.az;
+  const double* __restrict bx = p.bx;
+  const double* __restrict by = p.by;
+  const double* __restrict bz = p.bz;
+
+  double dissipated = 0.0, stored = 0.0;
+  int over = 0;
+#pragma omp simd reduction(+ : dissipated, stored) reduction(| : over)
+  for (int k = 0; k < n; ++k) {
+    const double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
+    const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double eps = len * inv_l0 - 1.0;
+    const double f = factor[k];
+    double e2_new = 0.0;
+    double e2_old = 0.0, e_prev = 0.0;
+    if constexpr (kKind != Kind::kElastic) e2_old = eps2[k];
+    if constexpr (kKind == Kind::kZenerExp) e_prev = eps_old[k];
+    const double sigma = Stress<kKind>(set, eps, e2_old, e_prev, &e2_new);
+    if constexpr (kKind != Kind::kElastic) {
+      // Dashpot work mu2 (d eps2/dt)^2 dt per unit volume (>= 0).
+      const double de2 = e2_new - e2_old;
+      dissipated += volume * f * mu2_over_dt * de2 * de2;
+      eps2[k] = e2_new;
+    }
+    if constexpr (kKind == Kind::kZenerExp) eps_old[k] = eps;
+    if constexpr (kEnergy) stored += volume * f * EnergyDensity<kKind>(set, eps, e2_new);
+    // Force on end b: -T d/len; T = sigma A f. len > 0 unless two nodes
+    // coincide, where eps = -1 gives sigma = 0.
+    const double t_over_len = sigma * area * f / std::max(len, 1e-300);
+    fx[k] = -t_over_len * dx;
+    fy[k] = -t_over_len * dy;
+    fz[k] = -t_over_len * dz;
+    if constexpr (kFail) {
+      const double limit = kScatter ? strength[k] : uniform_strength;
+      over |= static_cast<int>(sigma > limit && f > 0.0);
+    }
+  }
+  set.rows.dissipated_j[row] += dissipated;
+  if constexpr (kEnergy) set.rows.stored_j[row] = stored;
+
+  if constexpr (kFail) {
+    if (over) {  // rare: find the elements and flag them failed
+      for (int k = 0; k < n; ++k) {
+        const double dx = p.bx[k] - p.ax[k], dy = p.by[k] - p.ay[k], dz = p.bz[k] - p.az[k];
+        const double eps = std::sqrt(dx * dx + dy * dy + dz * dz) * inv_l0 - 1.0;
+        const double e2 = kKind == Kind::kElastic ? 0.0 : eps2[k];
+        const double sigma = kKind == Kind::kElastic ? set.modulus_pa * std::max(eps, 0.0)
+                                                     : (eps > e2 ? set.modulus_pa * (eps - e2) : 0.0);
+        const double limit = kScatter ? strength[k] : uniform_strength;
+        if (sigma > limit && factor[k] > 0.0) {
+          // Its stored energy is booked as released (SPEC §4).
+          set.rows.released_j[row] += volume * factor[k] * EnergyDensity<kKind>(set, eps, e2);
+          set.rows.failed_weight[row] += factor[k] >= 1.0 ? 1.0 : factor[k];
+          set.rows.new_failures[row] += 1;
+          factor[k] = 0.0;
+        }
+      }
+    }
+  }
+}
+
+template <Kind kKind, bool kEnergy>
+ElementRowFn SelectFailure(const ElementSet& s) {
+  if (!s.can_fail) return &ElementRow<kKind, false, false, kEnergy>;
+  if (!s.strength.empty()) return &ElementRow<kKind, true, true, kEnergy>;
+  return &ElementRow<kKind, true, false, kEnergy>;
+}
+
+template <bool kEnergy>
+ElementRowFn SelectKind(const ElementSet& s) {
+  if (s.law == ElementLaw::kElastic) return SelectFailure<Kind::kElastic, kEnergy>(s);
+  if (s.exponential) return SelectFailure<Kind::kZenerExp, kEnergy>(s);
+  return SelectFailure<Kind::kZenerBE, kEnergy>(s);
+}
+
+}  // namespace
+
+ElementRowFn SelectElementRow(const ElementSet& set, bool energy) {
+  return energy ? SelectKind<true>(set) : SelectKind<false>(set);
+}
+
+const char* ElementSetModuleName(const ElementSet& s) {
+  const bool zener = s.law == ElementLaw::kZener;
+  if (!s.is_fibre) return zener ? "resin_zener" : "resin_elastic";
+  if (zener) return s.exponential ? "fibre_zener_exponential" : "fibre_zener";
+  return "fibre_elastic";
+}
+
+}  // namespace laminate::solver::internal

@@ -1,0 +1,108 @@
+// The solver's working data: plain structure-of-arrays state of every ply,
+// built once from a validated Scene by builder.cc. Internal to the solver.
+#ifndef LAMINATE_SOLVER_MODEL_H_
+#define LAMINATE_SOLVER_MODEL_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "solver/zener.h"
+
+namespace laminate::solver::internal {
+
+enum class ElementLaw { kElastic, kZener };
+
+// Per-row tallies of one element set, written by the element kernels. Rows
+// are summed in a fixed order, so totals do not depend on the thread count.
+struct RowTallies {
+  std::vector<double> dissipated_j;   // viscous work so far (Zener)
+  std::vector<double> released_j;     // energy of failed elements so far
+  std::vector<double> failed_weight;  // failed elements so far (weighted)
+  std::vector<double> stored_j;       // stored energy at the last energy step
+  std::vector<int32_t> new_failures;  // failures found in the current step
+};
+
+// All elements of one grid direction of one ply. Element (i, j) joins node
+// (i, j) to (i+1, j) for x sets and to (i, j+1) for y sets; index = j * ni + i.
+struct ElementSet {
+  bool along_x = true;
+  bool is_fibre = true;  // fibre/yarn vs resin
+  int ni = 0, nj = 0;    // elements per row, rows
+  double rest_length_m = 0;
+  double area_m2 = 0;    // full cross-section; `factor` scales it
+  ElementLaw law = ElementLaw::kElastic;
+  double modulus_pa = 0;  // E (elastic) or K1 (Zener): the instantaneous one
+  ZenerParams zener;
+  ZenerCoefficients zc;
+  bool exponential = false;  // Zener exponential update (needs eps_old)
+  bool can_fail = false;
+  double strength_pa = 0;
+  // 1 in the bulk, 0.5 on a symmetry line (half the area), 0 once failed.
+  std::vector<double> factor;
+  std::vector<double> eps2;       // Zener Kelvin-Voigt strain
+  std::vector<double> eps_old;    // exponential update only
+  std::vector<double> strength;   // per-element strength (scatter) or empty
+  RowTallies rows;
+
+  int count() const { return ni * nj; }
+  double Stiffness() const { return modulus_pa * area_m2 / rest_length_m; }
+};
+
+struct PlyState {
+  int nx = 0, ny = 0;  // modelled nodes per row, rows
+  double element_length_m = 0;
+  // Current positions and half-step velocities.
+  std::vector<double> x, y, z, vx, vy, vz;
+  std::vector<double> x0, y0;     // reference positions
+  // Half-step velocity before the current step, kept only for the few nodes a
+  // kinematic correction may touch (see CorrectionEnergy).
+  std::vector<double> prev_vx, prev_vy, prev_vz;
+  std::vector<double> mass;       // 1/2 on a symmetry plane, 1/4 at the corner
+  std::vector<double> dt_over_m;  // 0 for clamped nodes: they never move
+  ElementSet ex, ey;
+  bool sym_x = false;  // column i = 0 lies on the plane x = 0
+  bool sym_y = false;  // row j = 0 lies on the plane y = 0
+  int nodes() const { return nx * ny; }
+};
+
+// A kinematic correction (sphere push-out, inter-ply contact) of one node's
+// velocity, kept until the next bond merge so that the merge can book the
+// kinetic energy it really dissipates.
+struct VelocityCorrection {
+  int ply = 0;
+  int node = 0;
+  double dvx = 0, dvy = 0, dvz = 0;
+};
+
+// The change of the ledger's energy (kinetic at t+dt/2 plus the mean stored
+// energy at t, t+dt) when a node's half-step velocity v is corrected by dv
+// between the velocity and the position update (the position moves dv dt):
+//   dE = m dv . (v + v_old)/2 + m |dv|^2 / 2,
+// v_old the velocity before the step: the stored energy at t+dt changes by
+// -F . dv dt, and F dt = m (v - v_old). Booking -dE as the correction's loss
+// keeps the ledger closed; booking only the kinetic change would leave an
+// error of F . dv dt / 2 per correction.
+inline double CorrectionEnergy(double m, double vx, double vy, double vz, double ox, double oy,
+                               double oz, double dvx, double dvy, double dvz) {
+  return m * (dvx * (vx + ox) + dvy * (vy + oy) + dvz * (vz + oz)) * 0.5 +
+         0.5 * m * (dvx * dvx + dvy * dvy + dvz * dvz);
+}
+
+// Bonds between plies[k] (impact side) and plies[k+1], node for node.
+struct BondedInterface {
+  int upper = 0;  // index of the impact-side ply
+  bool has_bonds = false;
+  double delta_debond_m = 0;   // eq. (8) for a full node (scaled per node)
+  std::vector<uint8_t> bonded;  // 1 while bonded
+  std::vector<double> bond_area_m2;  // L^2 x node weight
+  double merge_lost_j = 0;              // modelled part, so far
+  std::vector<uint8_t> row_new_debond;
+  std::vector<int32_t> debonded_nodes;  // debonded (or never bonded) distal nodes
+  std::vector<int32_t> nearest;         // per distal node: nearest upper node
+  double debonded_area_m2 = 0;          // modelled part
+};
+
+}  // namespace laminate::solver::internal
+
+#endif  // LAMINATE_SOLVER_MODEL_H_

@@ -1,0 +1,156 @@
+#include "solver/ply_contact.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace laminate::solver::internal {
+namespace {
+
+struct Vec {
+  double x, y, z;
+};
+inline Vec Sub(Vec a, Vec b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline double Dot(Vec a, Vec b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline Vec Cross(Vec a, Vec b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+inline Vec Pos(const PlyState& p, int n) { return {p.x[n], p.y[n], p.z[n]}; }
+
+// Position of grid neighbour (i, j) of the upper ply, mirrored across a
+// symmetry plane when it lies beyond it; false past a free or clamped edge.
+bool Neighbour(const PlyState& p, int i, int j, Vec* out) {
+  bool mx = false, my = false;
+  if (i < 0) {
+    if (!p.sym_x) return false;
+    i = -i, mx = true;
+  }
+  if (j < 0) {
+    if (!p.sym_y) return false;
+    j = -j, my = true;
+  }
+  if (i >= p.nx || j >= p.ny) return false;
+  Vec v = Pos(p, j * p.nx + i);
+  if (mx) v.x = -v.x;
+  if (my) v.y = -v.y;
+  *out = v;
+  return true;
+}
+
+inline double Dist2(Vec a, Vec b) {
+  const Vec d = Sub(a, b);
+  return Dot(d, d);
+}
+
+}  // namespace
+
+void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface& bi) {
+  PlyState& up = plies[bi.upper];
+  PlyState& lo = plies[bi.upper + 1];
+  for (int o : bi.debonded_nodes) {
+    lo.prev_vx[o] = lo.vx[o], lo.prev_vy[o] = lo.vy[o], lo.prev_vz[o] = lo.vz[o];
+    // The nearest upper node and its neighbours (the walk rarely goes further).
+    const int p = bi.nearest[o];
+    const int i = p % up.nx, j = p / up.nx;
+    for (int dj = -1; dj <= 1; ++dj) {
+      for (int di = -1; di <= 1; ++di) {
+        const int ii = i + di, jj = j + dj;
+        if (ii < 0 || jj < 0 || ii >= up.nx || jj >= up.ny) continue;
+        const int q = jj * up.nx + ii;
+        up.prev_vx[q] = up.vx[q], up.prev_vy[q] = up.vy[q], up.prev_vz[q] = up.vz[q];
+      }
+    }
+  }
+}
+
+double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, double dt) {
+  const PlyState& up = plies[bi.upper];
+  const PlyState& lo = plies[bi.upper + 1];
+  corrections_.clear();
+  const int di[4] = {1, 0, -1, 0}, dj[4] = {0, 1, 0, -1};
+  for (int o : bi.debonded_nodes) {
+    const Vec po = Pos(lo, o);
+    // Walk to the nearest upper node.
+    int p = bi.nearest[o];
+    double best = Dist2(Pos(up, p), po);
+    for (int walk = 0; walk < 4 * (up.nx + up.ny); ++walk) {
+      const int i = p % up.nx, j = p / up.nx;
+      int next = p;
+      for (int k = 0; k < 4; ++k) {
+        const int ii = i + di[k], jj = j + dj[k];
+        if (ii < 0 || jj < 0 || ii >= up.nx || jj >= up.ny) continue;
+        const int q = jj * up.nx + ii;
+        const double d = Dist2(Pos(up, q), po);
+        if (d < best) best = d, next = q;
+      }
+      if (next == p) break;
+      p = next;
+    }
+    bi.nearest[o] = p;
+    // Far from the sheet in plane (a loose end): nothing to cross.
+    const double reach = 2.0 * up.element_length_m;
+    if (best > reach * reach) continue;
+
+    const int i = p % up.nx, j = p / up.nx;
+    const Vec pp = Pos(up, p);
+    const Vec rel = Sub(po, pp);
+    for (int k = 0; k < 4; ++k) {
+      Vec an, am;
+      const int k2 = (k + 1) % 4;
+      if (!Neighbour(up, i + di[k], j + dj[k], &an) || !Neighbour(up, i + di[k2], j + dj[k2], &am))
+        continue;
+      const Vec e1 = Sub(an, pp), e2 = Sub(am, pp);
+      // Neighbours run counter-clockwise in the grid, so -(e1 x e2) is the
+      // normal towards the impact side (-z) on every face, also on a folded or
+      // steep sheet where the sign of n.z would say nothing.
+      Vec nrm = Cross(e1, e2);
+      const double len = std::sqrt(Dot(nrm, nrm));
+      if (len == 0.0) continue;
+      nrm = {-nrm.x / len, -nrm.y / len, -nrm.z / len};
+      // In-plane coordinates of O's projection: solve [e1 e2] (a, b) = rel_t.
+      const double g11 = Dot(e1, e1), g12 = Dot(e1, e2), g22 = Dot(e2, e2);
+      const double r1 = Dot(rel, e1), r2 = Dot(rel, e2);
+      const double det = g11 * g22 - g12 * g12;
+      if (det <= 0.0) continue;
+      const double alpha = (r1 * g22 - r2 * g12) / det;
+      const double beta = (r2 * g11 - r1 * g12) / det;
+      if (alpha < 0.0 || beta < 0.0) continue;
+      const double os = Dot(rel, nrm);
+      if (os > 0.0) {
+        // Only what was crossed during this step is pushed back: a node already
+        // across at the start of the step (a fold, a torn edge) would otherwise
+        // get a push of up to the search reach in one step, i.e. a velocity of
+        // reach/dt. Positions at the start of the step: u - v dt.
+        const Vec o_prev = {po.x - lo.vx[o] * dt, po.y - lo.vy[o] * dt, po.z - lo.vz[o] * dt};
+        const Vec p_prev = {pp.x - up.vx[p] * dt, pp.y - up.vy[p] * dt, pp.z - up.vz[p] * dt};
+        const double os_prev = Dot(Sub(o_prev, p_prev), nrm);
+        const double depth = os - std::max(0.0, os_prev);
+        if (depth <= 0.0) break;
+        const double h = 0.5 * depth;
+        corrections_.push_back({bi.upper, p, h * nrm.x, h * nrm.y, h * nrm.z});
+        corrections_.push_back({bi.upper + 1, o, -h * nrm.x, -h * nrm.y, -h * nrm.z});
+      }
+      break;  // the face O lies over
+    }
+  }
+  // Apply, as velocity corrections dv = du/dt.
+  double lost = 0.0;
+  const double inv_dt = 1.0 / dt;
+  applied_.clear();
+  for (const Correction& c : corrections_) {
+    PlyState& pl = plies[c.ply];
+    const int n = c.node;
+    if (pl.dt_over_m[n] == 0.0) continue;  // clamped
+    double ux = c.ux, uy = c.uy, uz = c.uz;
+    if (pl.sym_x && n % pl.nx == 0) ux = 0.0;
+    if (pl.sym_y && n < pl.nx) uy = 0.0;
+    lost -= CorrectionEnergy(pl.mass[n], pl.vx[n], pl.vy[n], pl.vz[n], pl.prev_vx[n],
+                             pl.prev_vy[n], pl.prev_vz[n], ux * inv_dt, uy * inv_dt, uz * inv_dt);
+    pl.x[n] += ux, pl.y[n] += uy, pl.z[n] += uz;
+    pl.vx[n] += ux * inv_dt, pl.vy[n] += uy * inv_dt, pl.vz[n] += uz * inv_dt;
+    applied_.push_back({c.ply, n, ux * inv_dt, uy * inv_dt, uz * inv_dt});
+  }
+  return lost;
+}
+
+}  // namespace laminate::solver::internal

@@ -1,0 +1,124 @@
+#include "solver/sphere_contact.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace laminate::solver::internal {
+
+void SphereContact::Init(const std::vector<PlyState>& all, std::vector<int> plies, double radius_m) {
+  windows_.clear();
+  for (int k : plies) {
+    const PlyState& p = all[k];
+    Window w;
+    w.ply = k;
+    // The node nearest the axis: column/row 0 on a symmetry plane, else the middle.
+    w.i_centre = p.sym_x ? 0 : p.nx / 2;
+    w.j_centre = p.sym_y ? 0 : p.ny / 2;
+    w.half = static_cast<int>(std::ceil(radius_m / p.element_length_m)) + 2;
+    windows_.push_back(w);
+  }
+}
+
+int SphereContact::WindowNodes() const {
+  int n = 0;
+  for (const Window& w : windows_) n += (2 * w.half + 1) * (2 * w.half + 1);
+  return n;
+}
+
+void SphereContact::GrowIfNeeded(const PlyState& p, Window& w, const ProjectileState& proj) {
+  // A node on the ring just outside the window that is within R + L of the
+  // axis (in plane) could enter the sphere next step: widen the window.
+  const double reach = proj.radius_m + p.element_length_m;
+  for (int guard = 0; guard < 1000; ++guard) {
+    const int r = w.half + 1;
+    const int i0 = std::max(0, w.i_centre - r), i1 = std::min(p.nx - 1, w.i_centre + r);
+    const int j0 = std::max(0, w.j_centre - r), j1 = std::min(p.ny - 1, w.j_centre + r);
+    bool close = false;
+    auto check = [&](int i, int j) {
+      const int n = j * p.nx + i;
+      close |= p.x[n] * p.x[n] + p.y[n] * p.y[n] < reach * reach;
+    };
+    for (int i = i0; i <= i1; ++i) {
+      if (w.j_centre - r >= 0) check(i, w.j_centre - r);
+      if (w.j_centre + r < p.ny) check(i, w.j_centre + r);
+    }
+    for (int j = j0; j <= j1; ++j) {
+      if (w.i_centre - r >= 0) check(w.i_centre - r, j);
+      if (w.i_centre + r < p.nx) check(w.i_centre + r, j);
+    }
+    const bool at_edge = w.i_centre - r < 0 && w.i_centre + r >= p.nx && w.j_centre - r < 0 &&
+                         w.j_centre + r >= p.ny;
+    if (!close || at_edge) return;
+    ++w.half;
+  }
+}
+
+void SphereContact::BeforeStep(std::vector<PlyState>& plies, const ProjectileState& proj) {
+  for (Window& w : windows_) {
+    PlyState& p = plies[w.ply];
+    const int i0 = std::max(0, w.i_centre - w.half), i1 = std::min(p.nx - 1, w.i_centre + w.half);
+    const int j0 = std::max(0, w.j_centre - w.half), j1 = std::min(p.ny - 1, w.j_centre + w.half);
+    for (int j = j0; j <= j1; ++j) {
+      for (int n = j * p.nx + i0; n <= j * p.nx + i1; ++n) {
+        p.prev_vx[n] = p.vx[n], p.prev_vy[n] = p.vy[n], p.prev_vz[n] = p.vz[n];
+      }
+    }
+  }
+}
+
+ContactStepResult SphereContact::Apply(std::vector<PlyState>& plies, ProjectileState& proj,
+                                       double dt) {
+  ContactStepResult out;
+  const double r = proj.radius_m, r2 = r * r;
+  const double inv_dt = 1.0 / dt;
+  double momentum = 0.0;  // z momentum given to nodes
+  corrections_.clear();
+  for (Window& w : windows_) {
+    PlyState& p = plies[w.ply];
+    const int i0 = std::max(0, w.i_centre - w.half), i1 = std::min(p.nx - 1, w.i_centre + w.half);
+    const int j0 = std::max(0, w.j_centre - w.half), j1 = std::min(p.ny - 1, w.j_centre + w.half);
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) {
+        const int n = j * p.nx + i;
+        const double dx = p.x[n], dy = p.y[n], dz = p.z[n] - proj.z_m;
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 >= r2 || p.dt_over_m[n] == 0.0) continue;
+        const double d = std::sqrt(d2);
+        // Radial push onto the surface; a node exactly at the centre goes along +z.
+        double ux, uy, uz;
+        if (d > 1e-12 * r) {
+          const double s = r / d - 1.0;
+          ux = dx * s, uy = dy * s, uz = dz * s;
+        } else {
+          ux = uy = 0.0, uz = r - dz;
+        }
+        if (p.sym_x && i == 0) ux = 0.0;
+        if (p.sym_y && j == 0) uy = 0.0;
+        const double m = p.mass[n];
+        out.lost_j -= CorrectionEnergy(m, p.vx[n], p.vy[n], p.vz[n], p.prev_vx[n], p.prev_vy[n],
+                                       p.prev_vz[n], ux * inv_dt, uy * inv_dt, uz * inv_dt);
+        p.x[n] += ux, p.y[n] += uy, p.z[n] += uz;
+        p.vx[n] += ux * inv_dt, p.vy[n] += uy * inv_dt, p.vz[n] += uz * inv_dt;
+        momentum += m * uz * inv_dt;
+        corrections_.push_back({w.ply, n, ux * inv_dt, uy * inv_dt, uz * inv_dt});
+        ++out.touching;
+      }
+    }
+  }
+  out.impulse_n_s = -momentum;
+  if (proj.prescribed) {
+    // The driver holds the speed: the work it does is the energy a free
+    // sphere would have lost.
+    out.external_work_j = momentum * proj.vz_m_s;
+    out.lost_j += out.external_work_j;
+  } else {
+    const double v0 = proj.vz_m_s;
+    const double dv = -momentum / proj.mass_kg;
+    proj.vz_m_s += dv;
+    proj.z_m += dv * dt;
+    out.lost_j -= 0.5 * proj.mass_kg * (proj.vz_m_s * proj.vz_m_s - v0 * v0);
+  }
+  return out;
+}
+
+}  // namespace laminate::solver::internal

@@ -1,0 +1,62 @@
+// Rigid frictionless sphere against the plies' nodes, SPEC §5: every node
+// found inside the sphere after the free update is moved radially onto its
+// surface; the move du becomes dv = du/dt, the node's contact force is
+// m dv/dt, and the opposite impulse decelerates the projectile.
+//
+// The search only looks at a window of grid nodes around the impact axis (the
+// sphere moves along z through the target centre). Each step the ring of
+// nodes just outside the window is checked; if any comes within reach of the
+// sphere the window grows. Cost per step: window area + ring, independent of
+// the target's size.
+#ifndef LAMINATE_SOLVER_SPHERE_CONTACT_H_
+#define LAMINATE_SOLVER_SPHERE_CONTACT_H_
+
+#include <vector>
+
+#include "solver/model.h"
+
+namespace laminate::solver::internal {
+
+struct ProjectileState {
+  double radius_m = 0;
+  double mass_kg = 0;   // of the modelled part (a quarter in a quarter model)
+  double z_m = 0;       // centre; the axis is x = y = 0
+  double vz_m_s = 0;    // half-step velocity
+  bool prescribed = false;
+};
+
+struct ContactStepResult {
+  double impulse_n_s = 0;   // on the projectile, along z (modelled part)
+  double lost_j = 0;        // kinetic energy the push-out removed
+  double external_work_j = 0;  // done by a prescribed projectile
+  int touching = 0;            // nodes corrected this step
+};
+
+class SphereContact {
+ public:
+  // `plies`: the plies the sphere may touch (indices into `all`).
+  void Init(const std::vector<PlyState>& all, std::vector<int> plies, double radius_m);
+  // Before the ply update: widen the windows if needed and keep the window
+  // nodes' velocities (for the ledger).
+  void BeforeStep(std::vector<PlyState>& plies, const ProjectileState& proj);
+  // Push-out of every ply, then the projectile's velocity correction.
+  ContactStepResult Apply(std::vector<PlyState>& plies, ProjectileState& proj, double dt_s);
+  int WindowNodes() const;
+  // The corrections of the last Apply().
+  const std::vector<VelocityCorrection>& corrections() const { return corrections_; }
+
+ private:
+  struct Window {
+    int ply = 0;
+    int i_centre = 0, j_centre = 0;
+    int half = 0;  // half-width in nodes
+  };
+  void GrowIfNeeded(const PlyState& p, Window& w, const ProjectileState& proj);
+
+  std::vector<Window> windows_;
+  std::vector<VelocityCorrection> corrections_;
+};
+
+}  // namespace laminate::solver::internal
+
+#endif  // LAMINATE_SOLVER_SPHERE_CONTACT_H_

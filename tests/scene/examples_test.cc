@@ -1,0 +1,92 @@
+// Every examples/*.json parses, converts and validates.
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "proto_convert/scene_convert.h"
+#include "proto_convert/scene_json.h"
+#include "tests/scene/test_scene.h"
+
+namespace laminate::convert {
+namespace {
+
+std::vector<std::string> ExampleFiles() {
+  std::vector<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(LAMINATE_EXAMPLES_DIR)) {
+    if (entry.path().extension() == ".json") files.push_back(entry.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+TEST(ExamplesTest, TheThreeExamplesExist) {
+  const std::vector<std::string> files = ExampleFiles();
+  for (const char* name : {"spectra_shield.json", "woven_fabric.json", "single_yarn.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(testing::ExamplePath(name))) << name;
+  }
+}
+
+TEST(ExamplesTest, EveryExampleParsesConvertsAndValidates) {
+  const std::vector<std::string> files = ExampleFiles();
+  ASSERT_FALSE(files.empty());
+  for (const std::string& file : files) {
+    SCOPED_TRACE(file);
+    const std::string text = testing::ReadText(file);
+    ASSERT_FALSE(text.empty());
+    absl::StatusOr<v1::Scene> scene = SceneFromJson(text, file);
+    ASSERT_TRUE(scene.ok()) << scene.status();
+    EXPECT_FALSE(scene->name().empty()) << "every example says what it is";
+    absl::StatusOr<solver::Scene> converted = SceneFromProto(*scene);
+    EXPECT_TRUE(converted.ok()) << converted.status();
+  }
+}
+
+TEST(ExamplesTest, SpectraShieldIsThePublishedScene) {
+  absl::StatusOr<v1::Scene> scene =
+      SceneFromJson(testing::ReadText(testing::ExamplePath("spectra_shield.json")));
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  absl::StatusOr<solver::Scene> s = SceneFromProto(*scene);
+  ASSERT_TRUE(s.ok()) << s.status();
+  // The solver's defaults (solver/scene.h) are the published scene.
+  const solver::Material spectra;
+  EXPECT_EQ(s->materials[0].k1_pa, spectra.k1_pa);
+  EXPECT_EQ(s->materials[0].k2_pa, spectra.k2_pa);
+  EXPECT_EQ(s->materials[0].mu2_pa_s, spectra.mu2_pa_s);
+  EXPECT_EQ(s->materials[0].strength_pa, 7.5e9);
+  EXPECT_EQ(s->materials[0].density_kg_m3, 970);
+  EXPECT_EQ(s->materials[1].elastic_modulus_pa, 21.4e6);
+  const solver::Ply ply;
+  for (const solver::Ply& p : s->plies) {
+    EXPECT_EQ(p.element_length_m, ply.element_length_m);
+    EXPECT_EQ(p.areal_density_kg_m2, ply.areal_density_kg_m2);
+    EXPECT_EQ(p.fibre_mass_fraction, ply.fibre_mass_fraction);
+  }
+  const solver::Target target;
+  EXPECT_EQ(s->target.size_x_m, target.size_x_m);
+  EXPECT_EQ(s->target.size_y_m, target.size_y_m);
+  EXPECT_EQ(s->target.clamped_x_min, target.clamped_x_min);
+  EXPECT_EQ(s->target.clamped_x_max, target.clamped_x_max);
+  EXPECT_EQ(s->target.clamped_y_min, target.clamped_y_min);
+  EXPECT_EQ(s->target.clamped_y_max, target.clamped_y_max);
+  const solver::Projectile projectile;
+  EXPECT_EQ(s->projectile.diameter_m, projectile.diameter_m);
+  EXPECT_EQ(s->projectile.mass_kg, projectile.mass_kg);
+  EXPECT_EQ(s->projectile.velocity_m_s, projectile.velocity_m_s);
+  EXPECT_EQ(s->interfaces[0].bond_strength_pa, solver::Interface().bond_strength_pa);
+  EXPECT_EQ(s->symmetry, solver::Symmetry::kQuarter);
+}
+
+TEST(ExamplesTest, SpectraExampleHashesLikeTheCodedScene) {
+  absl::StatusOr<v1::Scene> scene =
+      SceneFromJson(testing::ReadText(testing::ExamplePath("spectra_shield.json")));
+  ASSERT_TRUE(scene.ok());
+  v1::Scene coded = testing::SpectraScene();
+  *coded.mutable_controls() = scene->controls();  // the example adds snapshots
+  EXPECT_EQ(SceneHash(*scene), SceneHash(coded));
+}
+
+}  // namespace
+}  // namespace laminate::convert

@@ -113,7 +113,7 @@ void LedgerSampler::Begin(const std::vector<PlyState>& plies,
   row_ = {};
   row_.initial_j = losses.initial_kinetic_j;
   row_.external_j = losses.external_j;
-  row_.projectile_kinetic_j = proj.prescribed ? losses.initial_kinetic_j
+  row_.projectile_kinetic_j = proj.prescribed ? losses.projectile_initial_j
                                               : 0.5 * proj.mass_kg * proj.vz_m_s * proj.vz_m_s;
   row_.target_kinetic_j = TargetKinetic(plies);
   row_.merge_j = MergeLost(interfaces);
@@ -137,7 +137,7 @@ LedgerRow LedgerSampler::Direct(const std::vector<PlyState>& plies,
   LedgerRow r;
   r.initial_j = losses.initial_kinetic_j;
   r.external_j = losses.external_j;
-  r.projectile_kinetic_j = proj.prescribed ? losses.initial_kinetic_j
+  r.projectile_kinetic_j = proj.prescribed ? losses.projectile_initial_j
                                            : 0.5 * proj.mass_kg * proj.vz_m_s * proj.vz_m_s;
   r.target_kinetic_j = TargetKinetic(plies);
   const ForceTotals f = SumForceTallies(plies);

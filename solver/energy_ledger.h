@@ -21,7 +21,8 @@ namespace laminate::solver::internal {
 
 // Accumulated by the serial stages.
 struct LossTotals {
-  double initial_kinetic_j = 0;  // modelled part
+  double initial_kinetic_j = 0;     // modelled part: projectile + target
+  double projectile_initial_j = 0;  // the projectile's share
   double external_j = 0;
   double sphere_j = 0;
   double ply_contact_j = 0;

@@ -62,7 +62,25 @@ class SimulationImpl : public Simulation {
       : scene_(scene), m_(std::move(model)), pool_(std::max(1, opt.threads)),
         bonds_(scene.model.bond_break_both_directions, 8) {
     updater_.Init(&m_.plies, pool_.threads());
+    if (opt.without_projectile) {
+      m_.contact_plies.clear();
+      m_.projectile.mass_kg = 0;
+      m_.projectile.vz_m_s = 0;
+      m_.projectile.prescribed = true;
+      m_.projectile.z_m = -1e3;
+    }
     contact_.Init(m_.plies, m_.contact_plies, m_.projectile.radius_m);
+    if (opt.initial_velocity) {
+      for (size_t k = 0; k < m_.plies.size(); ++k) {
+        auto& p = m_.plies[k];
+        for (int n = 0; n < p.nodes(); ++n) {
+          if (p.dt_over_m[n] == 0.0) continue;  // clamped
+          opt.initial_velocity(static_cast<int>(k), p.x0[n], p.y0[n], &p.vx[n], &p.vy[n], &p.vz[n]);
+          if (p.sym_x && n % p.nx == 0) p.vx[n] = 0;
+          if (p.sym_y && n < p.nx) p.vy[n] = 0;
+        }
+      }
+    }
     contacts_.resize(m_.interfaces.size());
   }
 
@@ -157,7 +175,8 @@ RunResult SimulationImpl::Run(Observer* observer) {
   auto& proj = m_.projectile;
   const double v0 = proj.vz_m_s;
   const double k0 = 0.5 * proj.mass_kg * v0 * v0;
-  losses_.initial_kinetic_j = k0;
+  losses_.projectile_initial_j = k0;
+  losses_.initial_kinetic_j = k0 + internal::TargetKinetic(m_.plies);
 
   // Ledger samples: every `stride` steps; energy on that step and the next
   // (stored energy is averaged over t_n, t_n+1 around the half-step kinetic).

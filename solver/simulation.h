@@ -4,6 +4,7 @@
 #ifndef LAMINATE_SOLVER_SIMULATION_H_
 #define LAMINATE_SOLVER_SIMULATION_H_
 
+#include <functional>
 #include <memory>
 
 #include "absl/status/statusor.h"
@@ -20,6 +21,13 @@ struct SimulationOptions {
   // Worker threads for the node/element stages. Results are bit-identical
   // for any value.
   int threads = 1;
+  // Host-set initial conditions for verification runs (not part of a scene):
+  // a velocity field on the plies' nodes, called with the node's reference
+  // position and ply index.
+  std::function<void(int ply, double x_m, double y_m, double* vx, double* vy, double* vz)>
+      initial_velocity;
+  // Leave the projectile out altogether (free vibration of the target).
+  bool without_projectile = false;
 };
 
 // Derived numbers of a scene, for validation and for users (docs, limits).

@@ -1,0 +1,48 @@
+# laminate-server: core (no transport), store (SQLite), executor, gRPC
+# frontends; the REST mirror (server/rest) is linked when present.
+find_package(spdlog CONFIG REQUIRED)
+
+add_library(laminate_server_store STATIC
+  common/histogram.cc
+  store/sqlite.cc
+  store/schema.cc
+  store/store.cc
+  store/job_store.cc)
+target_include_directories(laminate_server_store PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(laminate_server_store
+  PUBLIC laminate_proto SQLite::SQLite3 absl::status absl::statusor absl::strings
+         absl::str_format Threads::Threads)
+
+add_library(laminate_server_core STATIC
+  core/progress_hub.cc
+  core/job_manager.cc
+  executor/local_process_executor.cc)
+target_include_directories(laminate_server_core PUBLIC ${PROJECT_SOURCE_DIR})
+# laminate_convert validates and hashes scenes at submission (it calls the
+# solver's cheap EstimateScene; no solver run happens in the server).
+target_link_libraries(laminate_server_core
+  PUBLIC laminate_server_store laminate_grpc laminate_convert absl::time absl::synchronization
+  PRIVATE spdlog::spdlog)
+
+add_library(laminate_server_grpc STATIC
+  grpc/job_service.cc
+  grpc/worker_service.cc)
+target_include_directories(laminate_server_grpc PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(laminate_server_grpc PUBLIC laminate_server_core laminate_grpc gRPC::grpc++)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/rest/CMakeLists.txt)
+  add_subdirectory(rest)
+endif()
+
+add_executable(laminate-server main.cc)
+target_link_libraries(laminate-server PRIVATE laminate_server_grpc gRPC::grpc++_reflection
+  spdlog::spdlog)
+if(TARGET laminate_rest)
+  target_link_libraries(laminate-server PRIVATE laminate_rest)
+  target_compile_definitions(laminate-server PRIVATE LAMINATE_HAVE_REST=1)
+else()
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(LAMINATE_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+  target_link_libraries(laminate-server PRIVATE PkgConfig::LAMINATE_HTTPLIB)
+endif()
+install(TARGETS laminate-server RUNTIME DESTINATION bin)

@@ -1,0 +1,312 @@
+#include "server/grpc/job_service.h"
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+
+#include "server/grpc/status_mapping.h"
+
+namespace laminate::server {
+namespace {
+
+// Runs `work` (returning absl::StatusOr<T>) on the pool and finishes the call.
+template <typename T, typename Work>
+grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* ctx, ThreadPool* pool, T* response,
+                                Work work) {
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  pool->Schedule([reactor, response, work = std::move(work)]() mutable {
+    auto result = work();
+    if (result.ok()) *response = std::move(*result);
+    reactor->Finish(ToGrpcStatus(result.status()));
+  });
+  return reactor;
+}
+
+// --- WatchJob ---------------------------------------------------------------
+
+class WatchReactor;
+
+// The state of one WatchJob call, shared with the pool tasks and the hub's
+// notify callback; outlives the reactor when needed.
+class WatchCall : public std::enable_shared_from_this<WatchCall> {
+ public:
+  WatchCall(WatchReactor* reactor, JobManager* manager, ThreadPool* pool)
+      : reactor_(reactor), manager_(manager), pool_(pool) {}
+  void Open(const v1::WatchJobRequest& request);
+  void Pump();
+  void WriteDone(bool ok);
+  void Cancel();
+  void Done() {
+    std::lock_guard<std::mutex> lock(mu_);
+    reactor_ = nullptr;
+  }
+
+ private:
+  enum class Action { kNone, kWrite, kFinish };
+  void Act(Action action, const grpc::Status& status);
+  void SchedulePump() {
+    std::weak_ptr<WatchCall> weak = weak_from_this();
+    pool_->Schedule([weak] {
+      if (auto self = weak.lock()) self->Pump();
+    });
+  }
+
+  std::mutex mu_;
+  WatchReactor* reactor_;  // null after OnDone
+  JobManager* const manager_;
+  ThreadPool* const pool_;
+  std::unique_ptr<Watcher> watcher_;
+  v1::JobEvent event_;  // the write in flight
+  std::string job_id_;
+  bool writing_ = false;
+  bool finished_ = false;
+  bool finish_after_write_ = false;
+  bool cancelled_ = false;
+};
+
+class WatchReactor final : public grpc::ServerWriteReactor<v1::JobEvent> {
+ public:
+  WatchReactor(JobManager* manager, ThreadPool* pool, const v1::WatchJobRequest* request)
+      : call_(std::make_shared<WatchCall>(this, manager, pool)) {
+    std::shared_ptr<WatchCall> call = call_;
+    v1::WatchJobRequest copy = *request;
+    pool->Schedule([call, copy] { call->Open(copy); });
+  }
+  void OnWriteDone(bool ok) override { call_->WriteDone(ok); }
+  void OnCancel() override { call_->Cancel(); }
+  void OnDone() override {
+    call_->Done();
+    delete this;
+  }
+
+ private:
+  std::shared_ptr<WatchCall> call_;
+};
+
+void WatchCall::Open(const v1::WatchJobRequest& request) {
+  job_id_ = request.id();
+  absl::StatusOr<std::unique_ptr<Watcher>> watcher =
+      manager_->Watch(request.id(), request.after_sequence());
+  if (!watcher.ok()) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (finished_) return;
+      finished_ = true;
+    }
+    Act(Action::kFinish, ToGrpcStatus(watcher.status()));
+    return;
+  }
+  std::weak_ptr<WatchCall> weak = weak_from_this();
+  ThreadPool* pool = pool_;
+  (*watcher)->SetNotify([weak, pool] {
+    pool->Schedule([weak] {
+      if (auto self = weak.lock()) self->Pump();
+    });
+  });
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    watcher_ = std::move(*watcher);
+  }
+  Pump();
+}
+
+void WatchCall::Pump() {
+  Action action = Action::kNone;
+  grpc::Status status;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (reactor_ == nullptr || writing_ || finished_ || !watcher_) return;
+    if (cancelled_) {
+      finished_ = true;
+      action = Action::kFinish;
+      status = grpc::Status::CANCELLED;
+    } else {
+      switch (watcher_->Poll(&event_)) {
+        case Watcher::Next::kEvent:
+          writing_ = true;
+          action = Action::kWrite;
+          break;
+        case Watcher::Next::kWait:
+          break;
+        case Watcher::Next::kDone:
+          finished_ = true;
+          action = Action::kFinish;
+          break;
+        case Watcher::Next::kOverflow:
+          event_.Clear();
+          event_.set_job_id(job_id_);
+          event_.set_sequence(watcher_->last_sequence());
+          event_.set_overflow("watcher fell too far behind; resume with after_sequence = " +
+                              std::to_string(watcher_->last_sequence()));
+          writing_ = true;
+          finish_after_write_ = true;
+          action = Action::kWrite;
+          break;
+        case Watcher::Next::kGone:
+          finished_ = true;
+          action = Action::kFinish;
+          status = grpc::Status(grpc::StatusCode::NOT_FOUND, "job " + job_id_ + " was deleted");
+          break;
+      }
+    }
+  }
+  Act(action, status);
+}
+
+void WatchCall::Act(Action action, const grpc::Status& status) {
+  // Called without the lock: gRPC may run reactions inline. The reactor is
+  // alive: OnDone comes only after Finish, and Finish is called once.
+  WatchReactor* reactor;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    reactor = reactor_;
+  }
+  if (reactor == nullptr) return;
+  if (action == Action::kWrite) reactor->StartWrite(&event_);
+  if (action == Action::kFinish) reactor->Finish(status);
+}
+
+void WatchCall::WriteDone(bool ok) {
+  Action action = Action::kNone;
+  grpc::Status status;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    writing_ = false;
+    if (finished_) return;
+    if (!ok || cancelled_) {
+      finished_ = true;
+      action = Action::kFinish;
+      status = grpc::Status::CANCELLED;
+    } else if (finish_after_write_) {
+      finished_ = true;
+      action = Action::kFinish;
+    }
+  }
+  if (action != Action::kNone) {
+    Act(action, status);
+    return;
+  }
+  SchedulePump();
+}
+
+void WatchCall::Cancel() {
+  bool finish = false;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    cancelled_ = true;
+    if (!writing_ && !finished_) {
+      finished_ = true;
+      finish = true;
+    }
+  }
+  if (finish) Act(Action::kFinish, grpc::Status::CANCELLED);
+}
+
+// --- GetTimeSeries ----------------------------------------------------------
+
+class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk> {
+ public:
+  SeriesReactor(JobManager* manager, ThreadPool* pool, const v1::GetTimeSeriesRequest* request)
+      : manager_(manager), pool_(pool), request_(*request) {
+    pool_->Schedule([this] { Open(); });
+  }
+  void OnWriteDone(bool ok) override {
+    if (!ok) {
+      Finish(grpc::Status::CANCELLED);
+      return;
+    }
+    pool_->Schedule([this] { Next(); });
+  }
+  void OnCancel() override { cancelled_ = true; }
+  void OnDone() override { delete this; }
+
+ private:
+  void Open() {
+    absl::StatusOr<SeriesCursor> cursor = manager_->OpenSeries(request_);
+    if (!cursor.ok()) {
+      Finish(ToGrpcStatus(cursor.status()));
+      return;
+    }
+    cursor_ = std::move(*cursor);
+    Next();
+  }
+  void Next() {
+    if (cancelled_) {
+      Finish(grpc::Status::CANCELLED);
+      return;
+    }
+    absl::StatusOr<bool> more = manager_->NextSeriesChunk(&cursor_, &chunk_);
+    if (!more.ok()) {
+      Finish(ToGrpcStatus(more.status()));
+      return;
+    }
+    if (!*more) {
+      Finish(grpc::Status::OK);
+      return;
+    }
+    StartWrite(&chunk_);
+  }
+
+  JobManager* const manager_;
+  ThreadPool* const pool_;
+  const v1::GetTimeSeriesRequest request_;
+  SeriesCursor cursor_;
+  v1::TimeSeriesChunk chunk_;
+  std::atomic<bool> cancelled_{false};
+};
+
+}  // namespace
+
+grpc::ServerUnaryReactor* JobServiceImpl::SubmitJob(grpc::CallbackServerContext* ctx,
+                                                    const v1::SubmitJobRequest* request,
+                                                    v1::Job* response) {
+  return Unary(ctx, pool_, response, [this, request] { return manager_->Submit(*request); });
+}
+
+grpc::ServerUnaryReactor* JobServiceImpl::GetJob(grpc::CallbackServerContext* ctx,
+                                                 const v1::GetJobRequest* request,
+                                                 v1::Job* response) {
+  return Unary(ctx, pool_, response,
+               [this, request] { return manager_->Get(request->id(), request->omit_scene()); });
+}
+
+grpc::ServerUnaryReactor* JobServiceImpl::ListJobs(grpc::CallbackServerContext* ctx,
+                                                   const v1::ListJobsRequest* request,
+                                                   v1::ListJobsResponse* response) {
+  return Unary(ctx, pool_, response, [this, request] { return manager_->List(*request); });
+}
+
+grpc::ServerUnaryReactor* JobServiceImpl::CancelJob(grpc::CallbackServerContext* ctx,
+                                                    const v1::CancelJobRequest* request,
+                                                    v1::Job* response) {
+  return Unary(ctx, pool_, response, [this, request] { return manager_->Cancel(request->id()); });
+}
+
+grpc::ServerUnaryReactor* JobServiceImpl::DeleteJob(grpc::CallbackServerContext* ctx,
+                                                    const v1::DeleteJobRequest* request,
+                                                    v1::DeleteJobResponse* response) {
+  return Unary(ctx, pool_, response, [this, request]() -> absl::StatusOr<v1::DeleteJobResponse> {
+    absl::Status s = manager_->Delete(request->id());
+    if (!s.ok()) return s;
+    return v1::DeleteJobResponse();
+  });
+}
+
+grpc::ServerUnaryReactor* JobServiceImpl::GetResult(grpc::CallbackServerContext* ctx,
+                                                    const v1::GetResultRequest* request,
+                                                    v1::GetResultResponse* response) {
+  return Unary(ctx, pool_, response,
+               [this, request] { return manager_->GetResult(request->id()); });
+}
+
+grpc::ServerWriteReactor<v1::JobEvent>* JobServiceImpl::WatchJob(
+    grpc::CallbackServerContext* ctx, const v1::WatchJobRequest* request) {
+  return new WatchReactor(manager_, pool_, request);
+}
+
+grpc::ServerWriteReactor<v1::TimeSeriesChunk>* JobServiceImpl::GetTimeSeries(
+    grpc::CallbackServerContext* ctx, const v1::GetTimeSeriesRequest* request) {
+  return new SeriesReactor(manager_, pool_, request);
+}
+
+}  // namespace laminate::server

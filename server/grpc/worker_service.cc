@@ -1,0 +1,67 @@
+#include "server/grpc/worker_service.h"
+
+#include "server/grpc/status_mapping.h"
+
+namespace laminate::server {
+namespace {
+
+template <typename T, typename Work>
+grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* ctx, ThreadPool* pool, T* response,
+                                Work work) {
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  pool->Schedule([reactor, response, work = std::move(work)]() mutable {
+    auto result = work();
+    if (result.ok()) *response = std::move(*result);
+    reactor->Finish(ToGrpcStatus(result.status()));
+  });
+  return reactor;
+}
+
+}  // namespace
+
+grpc::ServerUnaryReactor* WorkerServiceImpl::LeaseJob(grpc::CallbackServerContext* ctx,
+                                                      const v1::LeaseJobRequest* request,
+                                                      v1::LeaseJobResponse* response) {
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  manager_->LeaseAsync(
+      *request, [ctx] { return ctx->IsCancelled(); },
+      [reactor, response](absl::StatusOr<v1::LeaseJobResponse> result) {
+        if (result.ok()) *response = std::move(*result);
+        reactor->Finish(ToGrpcStatus(result.status()));
+      });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* WorkerServiceImpl::Heartbeat(grpc::CallbackServerContext* ctx,
+                                                       const v1::HeartbeatRequest* request,
+                                                       v1::HeartbeatResponse* response) {
+  return Unary(ctx, pool_, response, [this, request] { return manager_->Heartbeat(*request); });
+}
+
+grpc::ServerUnaryReactor* WorkerServiceImpl::UploadSeries(grpc::CallbackServerContext* ctx,
+                                                          const v1::UploadSeriesRequest* request,
+                                                          v1::UploadResponse* response) {
+  return Unary(ctx, pool_, response, [this, request]() -> absl::StatusOr<v1::UploadResponse> {
+    absl::Status s = manager_->UploadSeries(*request);
+    if (!s.ok()) return s;
+    return v1::UploadResponse();
+  });
+}
+
+grpc::ServerUnaryReactor* WorkerServiceImpl::UploadSnapshot(
+    grpc::CallbackServerContext* ctx, const v1::UploadSnapshotRequest* request,
+    v1::UploadResponse* response) {
+  return Unary(ctx, pool_, response, [this, request]() -> absl::StatusOr<v1::UploadResponse> {
+    absl::Status s = manager_->UploadSnapshot(*request);
+    if (!s.ok()) return s;
+    return v1::UploadResponse();
+  });
+}
+
+grpc::ServerUnaryReactor* WorkerServiceImpl::CompleteJob(grpc::CallbackServerContext* ctx,
+                                                         const v1::CompleteJobRequest* request,
+                                                         v1::CompleteJobResponse* response) {
+  return Unary(ctx, pool_, response, [this, request] { return manager_->Complete(*request); });
+}
+
+}  // namespace laminate::server

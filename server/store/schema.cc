@@ -1,0 +1,83 @@
+#include "server/store/schema.h"
+
+namespace laminate::server {
+
+const std::vector<std::string>& SchemaMigrations() {
+  static const std::vector<std::string> kMigrations = {
+      // 1: jobs, labels, events, time series rows, snapshots.
+      R"sql(
+CREATE TABLE jobs (
+  seq INTEGER PRIMARY KEY AUTOINCREMENT,   -- submission order, page tokens
+  id TEXT NOT NULL UNIQUE,
+  request_id TEXT NOT NULL DEFAULT '',
+  state INTEGER NOT NULL,                  -- laminate.v1.Job.State
+  scene BLOB NOT NULL,                     -- serialised laminate.v1.Scene
+  scene_hash TEXT NOT NULL,
+  solver_version TEXT NOT NULL DEFAULT '',
+  cached INTEGER NOT NULL DEFAULT 0,
+  cached_from TEXT NOT NULL DEFAULT '',
+  attempts INTEGER NOT NULL DEFAULT 0,
+  error TEXT NOT NULL DEFAULT '',
+  failure_kind INTEGER NOT NULL DEFAULT 0,
+  create_time_us INTEGER NOT NULL,
+  start_time_us INTEGER NOT NULL DEFAULT 0,
+  end_time_us INTEGER NOT NULL DEFAULT 0,
+  fraction_done REAL NOT NULL DEFAULT 0,
+  simulated_time_s REAL NOT NULL DEFAULT 0,
+  owner TEXT NOT NULL DEFAULT '',
+  executor TEXT NOT NULL DEFAULT '',
+  executor_job_id TEXT NOT NULL DEFAULT '',
+  summary BLOB,                            -- serialised laminate.v1.RunSummary
+  series_columns TEXT NOT NULL DEFAULT '', -- comma separated
+  series_rows INTEGER NOT NULL DEFAULT 0,
+  lease_token INTEGER NOT NULL DEFAULT 0,
+  lease_deadline_us INTEGER NOT NULL DEFAULT 0,
+  lease_worker TEXT NOT NULL DEFAULT '',
+  cancel_requested INTEGER NOT NULL DEFAULT 0,
+  last_event_seq INTEGER NOT NULL DEFAULT 0
+);
+CREATE UNIQUE INDEX jobs_by_request_id ON jobs(request_id) WHERE request_id <> '';
+CREATE INDEX jobs_by_state ON jobs(state, seq);
+CREATE INDEX jobs_by_hash ON jobs(scene_hash, solver_version, state);
+CREATE TABLE job_labels (
+  job_id TEXT NOT NULL,
+  key TEXT NOT NULL,
+  value TEXT NOT NULL,
+  PRIMARY KEY (job_id, key)
+) WITHOUT ROWID;
+CREATE INDEX job_labels_by_kv ON job_labels(key, value);
+CREATE TABLE job_events (
+  job_id TEXT NOT NULL,
+  seq INTEGER NOT NULL,
+  event BLOB NOT NULL,                     -- serialised laminate.v1.JobEvent
+  PRIMARY KEY (job_id, seq)
+) WITHOUT ROWID;
+CREATE TABLE series_rows (
+  job_id TEXT NOT NULL,
+  row INTEGER NOT NULL,
+  token INTEGER NOT NULL,                  -- lease that wrote the row
+  time_s REAL NOT NULL,
+  data BLOB NOT NULL,                      -- the row's doubles, little endian
+  PRIMARY KEY (job_id, row)
+) WITHOUT ROWID;
+CREATE TABLE snapshot_parts (
+  job_id TEXT NOT NULL,
+  idx INTEGER NOT NULL,
+  part INTEGER NOT NULL,
+  parts INTEGER NOT NULL,
+  token INTEGER NOT NULL,
+  time_s REAL NOT NULL,
+  data BLOB NOT NULL,                      -- part of a serialised laminate.v1.Snapshot
+  PRIMARY KEY (job_id, idx, part)
+) WITHOUT ROWID;
+CREATE TABLE counters (
+  name TEXT PRIMARY KEY,
+  value INTEGER NOT NULL
+) WITHOUT ROWID;
+INSERT INTO counters(name, value) VALUES ('lease_token', 0);
+)sql",
+  };
+  return kMigrations;
+}
+
+}  // namespace laminate::server

@@ -1,0 +1,36 @@
+// laminate-worker --server HOST:PORT [--once] [--threads N]
+// Leases jobs from a laminate-server, runs the solver, reports the results.
+#include <CLI/CLI.hpp>
+
+#include "spdlog/spdlog.h"
+#include "spdlog/sinks/stdout_sinks.h"
+#include "worker/worker.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"laminate-worker: runs laminate simulation jobs leased from a laminate-server"};
+  laminate::worker::WorkerOptions options;
+  double server_timeout_s = 60, lease_wait_s = 5;
+  std::string log_level = "info";
+  app.add_option("--server", options.server, "the server's gRPC address HOST:PORT")
+      ->capture_default_str();
+  app.add_flag("--once", options.once, "run one job, then exit");
+  app.add_option("--threads", options.threads, "solver threads per run")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--server-timeout-seconds", server_timeout_s,
+                 "exit when the server cannot be reached for this long")
+      ->capture_default_str();
+  app.add_option("--lease-wait-seconds", lease_wait_s, "long-poll length when asking for a job")
+      ->capture_default_str();
+  app.add_option("--id", options.worker_id, "worker id (default host:pid:random)");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  options.server_timeout = absl::Seconds(server_timeout_s);
+  options.lease_wait = absl::Seconds(lease_wait_s);
+  auto logger = spdlog::stderr_logger_mt("worker");
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%fZ level=%l proc=worker pid=%P %v", spdlog::pattern_time_type::utc);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  laminate::worker::Worker worker(options);
+  return worker.Run();
+}

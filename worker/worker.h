@@ -1,0 +1,54 @@
+// laminate-worker's loop: lease one job at a time from the server's
+// WorkerService, run the solver with an Observer that queues progress and
+// stops on cancellation or a lost lease, heartbeat from a second thread,
+// upload the series and snapshots in chunks, complete with the summary.
+#ifndef LAMINATE_WORKER_WORKER_H_
+#define LAMINATE_WORKER_WORKER_H_
+
+#include <atomic>
+#include <memory>
+#include <string>
+
+#include "absl/time/time.h"
+#include "laminate/v1/worker.grpc.pb.h"
+
+namespace laminate::worker {
+
+struct WorkerOptions {
+  // The server's gRPC address.
+  std::string server = "127.0.0.1:50051";
+  // Run one job, then exit.
+  bool once = false;
+  // Solver threads per run.
+  int threads = 1;
+  // Exit when no call reached the server for this long.
+  absl::Duration server_timeout = absl::Seconds(60);
+  // Long-poll length of LeaseJob.
+  absl::Duration lease_wait = absl::Seconds(5);
+  // Stable id; empty: host:pid:random.
+  std::string worker_id;
+};
+
+class Worker {
+ public:
+  explicit Worker(WorkerOptions options);
+  // Returns the process exit code: 0 after --once or a clean stop, 2 when
+  // the server went away.
+  int Run();
+
+ private:
+  // Runs one leased job to its report (or until its lease is lost).
+  void RunJob(const v1::Lease& lease);
+
+  WorkerOptions options_;
+  std::unique_ptr<v1::WorkerService::Stub> stub_;
+  void Touch() { last_contact_ms_ = absl::ToUnixMillis(absl::Now()); }
+  absl::Duration SinceContact() const {
+    return absl::Now() - absl::FromUnixMillis(last_contact_ms_.load());
+  }
+  std::atomic<int64_t> last_contact_ms_{0};  // last call that reached the server
+};
+
+}  // namespace laminate::worker
+
+#endif  // LAMINATE_WORKER_WORKER_H_

@@ -30,6 +30,7 @@ add_library(laminate_server_grpc STATIC
 target_include_directories(laminate_server_grpc PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(laminate_server_grpc PUBLIC laminate_server_core laminate_grpc gRPC::grpc++)
 
+option(LAMINATE_SERVER_WITH_REST "Link the REST mirror (server/rest) into laminate-server" ON)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/rest/CMakeLists.txt)
   add_subdirectory(rest)
 endif()
@@ -37,7 +38,7 @@ endif()
 add_executable(laminate-server main.cc)
 target_link_libraries(laminate-server PRIVATE laminate_server_grpc gRPC::grpc++_reflection
   spdlog::spdlog)
-if(TARGET laminate_rest)
+if(TARGET laminate_rest AND LAMINATE_SERVER_WITH_REST)
   target_link_libraries(laminate-server PRIVATE laminate_rest)
   target_compile_definitions(laminate-server PRIVATE LAMINATE_HAVE_REST=1)
 else()

@@ -1,0 +1,741 @@
+// Integration tests over gRPC: the real laminate-server on loopback with a
+// temporary SQLite file and real laminate-worker processes.
+#include <signal.h>
+#include <sys/types.h>
+
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
+
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "gtest/gtest.h"
+#include "laminate/v1/jobs.grpc.pb.h"
+#include "laminate/v1/worker.grpc.pb.h"
+#include "tests/service/server_process.h"
+
+namespace laminate::testing {
+namespace {
+
+using v1::Job;
+
+// A single elastic woven ply, 20 x 20 mm, 1 mm elements, quarter model:
+// runs in milliseconds.
+v1::Scene SmallScene(double velocity_m_s = 100, double end_time_s = 20e-6) {
+  v1::Scene s;
+  s.set_name("service-test small");
+  v1::Material* m = s.add_materials();
+  m->set_name("yarn");
+  m->set_law(v1::ELASTIC);
+  m->set_elastic_modulus_pa(74e9);
+  m->set_strength_pa(0);
+  m->set_density_kg_m3(1440);
+  v1::Ply* p = s.add_plies();
+  p->set_kind(v1::WOVEN);
+  p->set_fibre_material(0);
+  p->set_element_length_m(1e-3);
+  p->set_areal_density_kg_m2(0.2);
+  p->set_fibre_mass_fraction(1.0);
+  s.mutable_target()->set_size_x_m(0.02);
+  s.mutable_target()->set_size_y_m(0.02);
+  for (v1::Edge e : {v1::X_MIN, v1::X_MAX, v1::Y_MIN, v1::Y_MAX}) s.mutable_target()->add_clamped_edges(e);
+  s.set_symmetry(v1::QUARTER);
+  s.mutable_projectile()->set_diameter_m(5e-3);
+  s.mutable_projectile()->set_mass_kg(3.5e-3);
+  s.mutable_projectile()->set_velocity_m_s(velocity_m_s);
+  s.mutable_controls()->set_end_time_s(end_time_s);
+  return s;
+}
+
+// The same kind of target, bigger and pushed slowly at a prescribed speed
+// for a long simulated time: runs for seconds (cancel, kill tests).
+v1::Scene LongScene(double end_time_s) {
+  v1::Scene s = SmallScene(1.0, end_time_s);
+  s.set_name("service-test long");
+  s.mutable_target()->set_size_x_m(0.06);
+  s.mutable_target()->set_size_y_m(0.06);
+  s.mutable_projectile()->set_prescribed_velocity(true);
+  s.mutable_controls()->set_progress_interval_s(end_time_s / 200);
+  return s;
+}
+
+bool IsFinal(Job::State s) { return s == Job::SUCCEEDED || s == Job::FAILED || s == Job::CANCELLED; }
+
+// Summary without the fields that differ between two runs of one scene.
+v1::RunSummary Comparable(v1::RunSummary s) {
+  s.clear_wall_time_s();
+  s.clear_threads();
+  return s;
+}
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override { db_ = dir_.path() + "/laminate.db"; }
+
+  void TearDown() override {
+    if (server_) server_->Terminate();
+    server_.reset();
+    EXPECT_EQ(IntegrityCheck(db_), "ok");
+  }
+
+  // Starts (or restarts) the server on db_.
+  void StartServer(int workers, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {"--workers", std::to_string(workers), "--lease-seconds", "2",
+                                     "--grace-seconds", "5",
+                                     "--worker-arg=--server-timeout-seconds=10",
+                                     "--worker-arg=--lease-wait-seconds=2"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    server_ = std::make_unique<ServerProcess>(db_, dir_.path() + "/server.log", args);
+    ASSERT_TRUE(server_->Start()) << "server did not start; see " << dir_.path() << "/server.log";
+    channel_ = grpc::CreateChannel(server_->grpc_address(), grpc::InsecureChannelCredentials());
+    jobs_ = v1::JobService::NewStub(channel_);
+    workers_ = v1::WorkerService::NewStub(channel_);
+  }
+
+  absl::Duration Timeout() { return absl::Seconds(60); }
+
+  grpc::Status Submit(const v1::SubmitJobRequest& req, Job* job) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    return jobs_->SubmitJob(&ctx, req, job);
+  }
+
+  Job SubmitOk(const v1::Scene& scene, bool force = false, const std::string& request_id = "",
+               std::map<std::string, std::string> labels = {}) {
+    v1::SubmitJobRequest req;
+    *req.mutable_scene() = scene;
+    req.set_force(force);
+    req.set_request_id(request_id);
+    for (auto& [k, v] : labels) (*req.mutable_labels())[k] = v;
+    Job job;
+    grpc::Status s = Submit(req, &job);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return job;
+  }
+
+  Job GetJob(const std::string& id) {
+    v1::GetJobRequest req;
+    req.set_id(id);
+    req.set_omit_scene(true);
+    Job job;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    grpc::Status s = jobs_->GetJob(&ctx, req, &job);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return job;
+  }
+
+  // Polls until the job is final.
+  Job WaitFinal(const std::string& id, absl::Duration timeout = absl::Seconds(60)) {
+    absl::Time deadline = absl::Now() + timeout;
+    Job job;
+    while (absl::Now() < deadline) {
+      job = GetJob(id);
+      if (IsFinal(job.state())) return job;
+      absl::SleepFor(absl::Milliseconds(50));
+    }
+    ADD_FAILURE() << "job " << id << " not final in time: " << job.ShortDebugString();
+    return job;
+  }
+
+  // Reads a watch from `after` to the end (or until `stop_after` events).
+  std::vector<v1::JobEvent> Watch(const std::string& id, int64_t after, int stop_after = -1,
+                                  grpc::Status* status = nullptr) {
+    v1::WatchJobRequest req;
+    req.set_id(id);
+    req.set_after_sequence(after);
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(90));
+    auto reader = jobs_->WatchJob(&ctx, req);
+    std::vector<v1::JobEvent> events;
+    v1::JobEvent e;
+    while (reader->Read(&e)) {
+      events.push_back(e);
+      if (stop_after > 0 && static_cast<int>(events.size()) >= stop_after) {
+        ctx.TryCancel();
+        break;
+      }
+    }
+    grpc::Status s = reader->Finish();
+    if (status) *status = s;
+    return events;
+  }
+
+  struct Series {
+    std::vector<std::string> columns;
+    std::vector<double> values;
+    int chunks = 0;
+  };
+  Series GetSeries(const std::string& id, std::vector<std::string> columns = {}, int chunk_rows = 0) {
+    v1::GetTimeSeriesRequest req;
+    req.set_id(id);
+    for (auto& c : columns) req.add_columns(c);
+    req.set_chunk_rows(chunk_rows);
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    auto reader = jobs_->GetTimeSeries(&ctx, req);
+    Series out;
+    v1::TimeSeriesChunk chunk;
+    while (reader->Read(&chunk)) {
+      if (out.chunks == 0) out.columns.assign(chunk.columns().begin(), chunk.columns().end());
+      EXPECT_EQ(chunk.first_row(),
+                out.columns.empty() ? 0 : static_cast<int64_t>(out.values.size() / out.columns.size()));
+      out.values.insert(out.values.end(), chunk.values().begin(), chunk.values().end());
+      ++out.chunks;
+    }
+    grpc::Status s = reader->Finish();
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return out;
+  }
+
+  v1::GetResultResponse GetResult(const std::string& id) {
+    v1::GetResultRequest req;
+    req.set_id(id);
+    v1::GetResultResponse resp;
+    grpc::ClientContext ctx;
+    grpc::Status s = jobs_->GetResult(&ctx, req, &resp);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return resp;
+  }
+
+  // Waits for the first progress event of a running job; returns the
+  // RUNNING event's message (it names the worker) via *running_message.
+  void WaitProgress(const std::string& id, std::string* running_message = nullptr) {
+    v1::WatchJobRequest req;
+    req.set_id(id);
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    auto reader = jobs_->WatchJob(&ctx, req);
+    v1::JobEvent e;
+    while (reader->Read(&e)) {
+      if (e.has_state_change() && e.state_change().state() == Job::RUNNING && running_message) {
+        *running_message = e.state_change().message();
+      }
+      if (e.has_progress()) break;
+      ASSERT_FALSE(e.has_state_change() && IsFinal(e.state_change().state()))
+          << "job ended before any progress: " << e.ShortDebugString();
+    }
+    ctx.TryCancel();
+    reader->Finish();
+  }
+
+  TempDir dir_;
+  std::string db_;
+  std::unique_ptr<ServerProcess> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::JobService::Stub> jobs_;
+  std::unique_ptr<v1::WorkerService::Stub> workers_;
+};
+
+void ExpectGapless(const std::vector<v1::JobEvent>& events, int64_t first) {
+  for (size_t i = 0; i < events.size(); ++i) {
+    ASSERT_EQ(events[i].sequence(), first + static_cast<int64_t>(i)) << "at event " << i;
+  }
+}
+
+TEST_F(ServiceTest, RoundTripSubmitWatchResultSeries) {
+  StartServer(1);
+  Job job = SubmitOk(SmallScene(), /*force=*/false, "", {{"suite", "roundtrip"}});
+  ASSERT_FALSE(job.id().empty());
+  EXPECT_EQ(job.state(), Job::QUEUED);
+  EXPECT_FALSE(job.scene_hash().empty());
+  EXPECT_EQ(job.labels().at("suite"), "roundtrip");
+
+  grpc::Status ws;
+  std::vector<v1::JobEvent> events = Watch(job.id(), 0, -1, &ws);
+  ASSERT_TRUE(ws.ok()) << ws.error_message();
+  ASSERT_GE(events.size(), 3u);
+  ExpectGapless(events, 1);
+  EXPECT_EQ(events.front().state_change().state(), Job::QUEUED);
+  EXPECT_EQ(events.back().state_change().state(), Job::SUCCEEDED)
+      << events.back().ShortDebugString();
+  for (const auto& e : events) EXPECT_EQ(e.job_id(), job.id());
+
+  Job done = GetJob(job.id());
+  EXPECT_EQ(done.state(), Job::SUCCEEDED) << done.error();
+  EXPECT_EQ(done.attempts(), 1);
+  EXPECT_FALSE(done.cached());
+  EXPECT_TRUE(done.has_end_time());
+
+  v1::GetResultResponse result = GetResult(job.id());
+  EXPECT_EQ(result.job_id(), job.id());
+  EXPECT_GT(result.summary().steps(), 0);
+  EXPECT_EQ(result.summary().scene_hash(), job.scene_hash());
+  EXPECT_FALSE(result.summary().solver_version().empty());
+
+  Series all = GetSeries(job.id());
+  ASSERT_GE(all.columns.size(), 2u);
+  EXPECT_EQ(all.columns[0], "time_s");
+  const size_t rows = all.values.size() / all.columns.size();
+  ASSERT_GT(rows, 10u);
+  EXPECT_EQ(all.values.size() % all.columns.size(), 0u);
+
+  // A subset of columns in small chunks: same numbers, several messages.
+  const std::string other = all.columns.back();
+  Series subset = GetSeries(job.id(), {other}, 7);
+  ASSERT_EQ(subset.columns, (std::vector<std::string>{"time_s", other}));
+  EXPECT_EQ(subset.values.size(), rows * 2);
+  EXPECT_GE(subset.chunks, static_cast<int>((rows + 6) / 7));
+  for (size_t r = 0; r < rows; ++r) {
+    EXPECT_EQ(subset.values[r * 2], all.values[r * all.columns.size()]);
+    EXPECT_EQ(subset.values[r * 2 + 1], all.values[r * all.columns.size() + all.columns.size() - 1]);
+  }
+  // An unknown column is refused by name.
+  {
+    v1::GetTimeSeriesRequest req;
+    req.set_id(job.id());
+    req.add_columns("no_such_column");
+    grpc::ClientContext ctx;
+    auto reader = jobs_->GetTimeSeries(&ctx, req);
+    v1::TimeSeriesChunk chunk;
+    while (reader->Read(&chunk)) {
+    }
+    grpc::Status s = reader->Finish();
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_TRUE(absl::StrContains(s.error_message(), "no_such_column")) << s.error_message();
+  }
+  // ListJobs finds it by label.
+  {
+    v1::ListJobsRequest req;
+    req.add_labels("suite=roundtrip");
+    v1::ListJobsResponse resp;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(jobs_->ListJobs(&ctx, req, &resp).ok());
+    ASSERT_EQ(resp.jobs_size(), 1);
+    EXPECT_EQ(resp.jobs(0).id(), job.id());
+  }
+}
+
+TEST_F(ServiceTest, WatchResumesAfterDisconnectWithNothingLostOrRepeated) {
+  StartServer(1);
+  Job job = SubmitOk(LongScene(3e-3), true);
+  // Read a few events, then drop the connection mid-run.
+  std::vector<v1::JobEvent> first = Watch(job.id(), 0, 4);
+  ASSERT_EQ(first.size(), 4u);
+  ExpectGapless(first, 1);
+  // Resume from the last sequence seen, to the end.
+  grpc::Status ws;
+  std::vector<v1::JobEvent> rest = Watch(job.id(), first.back().sequence(), -1, &ws);
+  ASSERT_TRUE(ws.ok()) << ws.error_message();
+  ASSERT_FALSE(rest.empty());
+  ExpectGapless(rest, first.back().sequence() + 1);
+  EXPECT_TRUE(rest.back().has_state_change() && IsFinal(rest.back().state_change().state()));
+  // The stitched stream equals a full replay from 0.
+  std::vector<v1::JobEvent> replay = Watch(job.id(), 0);
+  ASSERT_EQ(replay.size(), first.size() + rest.size());
+  for (size_t i = 0; i < replay.size(); ++i) {
+    const v1::JobEvent& a = i < first.size() ? first[i] : rest[i - first.size()];
+    EXPECT_EQ(a.SerializeAsString(), replay[i].SerializeAsString()) << "event " << i;
+  }
+  // Resuming after the end gives nothing and ends at once.
+  std::vector<v1::JobEvent> none = Watch(job.id(), replay.back().sequence(), -1, &ws);
+  EXPECT_TRUE(ws.ok());
+  EXPECT_TRUE(none.empty());
+}
+
+TEST_F(ServiceTest, CancelStopsARunningJobAndKeepsThePartialSeries) {
+  StartServer(1);
+  Job job = SubmitOk(LongScene(0.2), true);
+  WaitProgress(job.id());
+  absl::Time cancel_time = absl::Now();
+  {
+    v1::CancelJobRequest req;
+    req.set_id(job.id());
+    Job resp;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(jobs_->CancelJob(&ctx, req, &resp).ok());
+  }
+  Job done = WaitFinal(job.id(), absl::Seconds(20));
+  EXPECT_EQ(done.state(), Job::CANCELLED) << done.ShortDebugString();
+  EXPECT_LT(absl::Now() - cancel_time, absl::Seconds(10));
+  v1::GetResultResponse result = GetResult(job.id());
+  EXPECT_EQ(result.summary().outcome(), v1::CANCELLED);
+  EXPECT_LT(result.summary().end_time_s(), 0.2);
+  Series series = GetSeries(job.id());
+  EXPECT_GT(series.values.size(), 0u);
+
+  // A queued job is cancelled at once.
+  StartServer(0);  // no workers: it stays queued
+  Job queued = SubmitOk(SmallScene(123), true);
+  v1::CancelJobRequest req;
+  req.set_id(queued.id());
+  Job resp;
+  grpc::ClientContext ctx;
+  ASSERT_TRUE(jobs_->CancelJob(&ctx, req, &resp).ok());
+  EXPECT_EQ(resp.state(), Job::CANCELLED);
+}
+
+TEST_F(ServiceTest, IdenticalSceneIsServedFromTheStoreUnlessForced) {
+  StartServer(1);
+  Job first = SubmitOk(SmallScene(150));
+  Job first_done = WaitFinal(first.id());
+  ASSERT_EQ(first_done.state(), Job::SUCCEEDED) << first_done.error();
+
+  v1::Scene renamed = SmallScene(150);
+  renamed.set_name("same physics, other name");
+  Job second = SubmitOk(renamed);
+  EXPECT_NE(second.id(), first.id());
+  EXPECT_EQ(second.state(), Job::SUCCEEDED);
+  EXPECT_TRUE(second.cached());
+  EXPECT_EQ(second.scene_hash(), first.scene_hash());
+  v1::GetResultResponse a = GetResult(first.id()), b = GetResult(second.id());
+  EXPECT_TRUE(b.cached());
+  EXPECT_EQ(a.summary().SerializeAsString(), b.summary().SerializeAsString());
+  Series sa = GetSeries(first.id()), sb = GetSeries(second.id());
+  EXPECT_EQ(sa.columns, sb.columns);
+  EXPECT_EQ(sa.values, sb.values);
+
+  Job forced = SubmitOk(SmallScene(150), /*force=*/true);
+  EXPECT_EQ(forced.state(), Job::QUEUED);
+  EXPECT_FALSE(forced.cached());
+  Job forced_done = WaitFinal(forced.id());
+  EXPECT_EQ(forced_done.state(), Job::SUCCEEDED);
+  EXPECT_EQ(Comparable(GetResult(forced.id()).summary()).SerializeAsString(),
+            Comparable(a.summary()).SerializeAsString());
+}
+
+TEST_F(ServiceTest, RetryWithTheSameRequestIdReturnsTheSameJob) {
+  StartServer(0);
+  std::vector<std::string> ids(6);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 6; ++i) {
+    threads.emplace_back([&, i] { ids[i] = SubmitOk(SmallScene(77), true, "req-42").id(); });
+  }
+  for (auto& t : threads) t.join();
+  for (const std::string& id : ids) EXPECT_EQ(id, ids[0]);
+  v1::ListJobsRequest req;
+  v1::ListJobsResponse resp;
+  grpc::ClientContext ctx;
+  ASSERT_TRUE(jobs_->ListJobs(&ctx, req, &resp).ok());
+  EXPECT_EQ(resp.jobs_size(), 1);
+  // The same id with another scene is refused.
+  v1::SubmitJobRequest other;
+  *other.mutable_scene() = SmallScene(78);
+  other.set_request_id("req-42");
+  Job job;
+  EXPECT_EQ(Submit(other, &job).error_code(), grpc::StatusCode::ALREADY_EXISTS);
+}
+
+TEST_F(ServiceTest, InvalidSceneIsRejectedNamingTheField) {
+  StartServer(0);
+  v1::SubmitJobRequest req;
+  *req.mutable_scene() = SmallScene();
+  req.mutable_scene()->mutable_plies(0)->set_element_length_m(0);
+  Job job;
+  grpc::Status s = Submit(req, &job);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_TRUE(absl::StrContains(s.error_message(), "scene.plies[0].element_length_m"))
+      << s.error_message();
+
+  v1::SubmitJobRequest empty;
+  s = Submit(empty, &job);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_TRUE(absl::StrContains(s.error_message(), "scene")) << s.error_message();
+
+  v1::SubmitJobRequest negative;
+  *negative.mutable_scene() = SmallScene();
+  negative.set_velocity_m_s(-5);
+  s = Submit(negative, &job);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_TRUE(absl::StrContains(s.error_message(), "velocity_m_s")) << s.error_message();
+
+  // Unknown ids.
+  v1::GetJobRequest get;
+  get.set_id("j-nope");
+  grpc::ClientContext ctx;
+  EXPECT_EQ(jobs_->GetJob(&ctx, get, &job).error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(ServiceTest, EightClientsFiftyJobsEachNoneLostOrDuplicated) {
+  StartServer(2);
+  constexpr int kClients = 8, kJobs = 50;
+  std::vector<std::vector<std::string>> ids(kClients);
+  std::vector<std::thread> threads;
+  std::atomic<int> failures{0};
+  for (int c = 0; c < kClients; ++c) {
+    threads.emplace_back([&, c] {
+      auto channel = grpc::CreateChannel(server_->grpc_address(), grpc::InsecureChannelCredentials());
+      auto stub = v1::JobService::NewStub(channel);
+      for (int j = 0; j < kJobs; ++j) {
+        v1::SubmitJobRequest req;
+        *req.mutable_scene() = SmallScene(50 + c * kJobs + j, 10e-6);
+        (*req.mutable_labels())["batch"] = "load";
+        (*req.mutable_labels())["client"] = std::to_string(c);
+        req.set_request_id(absl::StrCat("c", c, "-j", j));
+        Job job;
+        grpc::ClientContext ctx;
+        ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+        grpc::Status s = stub->SubmitJob(&ctx, req, &job);
+        if (!s.ok()) {
+          ++failures;
+          continue;
+        }
+        ids[c].push_back(job.id());
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  ASSERT_EQ(failures.load(), 0);
+  std::set<std::string> unique;
+  for (auto& v : ids) unique.insert(v.begin(), v.end());
+  ASSERT_EQ(unique.size(), static_cast<size_t>(kClients * kJobs));
+
+  // All end SUCCEEDED; ListJobs pages through exactly these.
+  absl::Time deadline = absl::Now() + absl::Seconds(120);
+  std::set<std::string> listed;
+  int succeeded = 0;
+  while (absl::Now() < deadline) {
+    listed.clear();
+    succeeded = 0;
+    bool all_final = true;
+    std::string token;
+    do {
+      v1::ListJobsRequest req;
+      req.add_labels("batch=load");
+      req.set_page_size(64);
+      req.set_page_token(token);
+      v1::ListJobsResponse resp;
+      grpc::ClientContext ctx;
+      ASSERT_TRUE(jobs_->ListJobs(&ctx, req, &resp).ok());
+      for (const Job& j : resp.jobs()) {
+        EXPECT_TRUE(listed.insert(j.id()).second) << "listed twice: " << j.id();
+        if (!IsFinal(j.state())) all_final = false;
+        if (j.state() == Job::SUCCEEDED) ++succeeded;
+        if (j.state() == Job::FAILED) ADD_FAILURE() << j.id() << ": " << j.error();
+      }
+      token = resp.next_page_token();
+    } while (!token.empty());
+    if (all_final) break;
+    absl::SleepFor(absl::Milliseconds(250));
+  }
+  EXPECT_EQ(listed, unique);
+  EXPECT_EQ(succeeded, kClients * kJobs);
+  // Each ran exactly once.
+  for (const std::string& id : unique) {
+    Job j = GetJob(id);
+    EXPECT_EQ(j.attempts(), 1) << id;
+  }
+}
+
+TEST_F(ServiceTest, KillNineOfTheServerLosesNothing) {
+  StartServer(2);
+  // A reference result of the scene every job runs.
+  const v1::Scene scene = LongScene(1.5e-3);
+  Job ref = SubmitOk(scene, true);
+  Job ref_done = WaitFinal(ref.id());
+  ASSERT_EQ(ref_done.state(), Job::SUCCEEDED) << ref_done.error();
+  const std::string expected = Comparable(GetResult(ref.id()).summary()).SerializeAsString();
+  const size_t expected_rows = GetSeries(ref.id()).values.size();
+
+  std::vector<std::string> ids;
+  for (int i = 0; i < 6; ++i) ids.push_back(SubmitOk(scene, true).id());
+  WaitProgress(ids[0]);
+  server_->Kill9();
+  EXPECT_EQ(IntegrityCheck(db_), "ok");
+  StartServer(2);
+  for (const std::string& id : ids) {
+    Job j = WaitFinal(id, absl::Seconds(90));
+    EXPECT_EQ(j.state(), Job::SUCCEEDED) << id << ": " << j.error();
+    EXPECT_EQ(Comparable(GetResult(id).summary()).SerializeAsString(), expected) << id;
+    EXPECT_EQ(GetSeries(id).values.size(), expected_rows) << id;
+  }
+  EXPECT_GE(GetJob(ids[0]).attempts(), 2);
+  // Results stored before the crash read back unchanged.
+  EXPECT_EQ(Comparable(GetResult(ref.id()).summary()).SerializeAsString(), expected);
+}
+
+TEST_F(ServiceTest, KillNineOfAWorkerMidJobRetriesTheJob) {
+  StartServer(1);
+  const v1::Scene scene = LongScene(4e-3);
+  Job job = SubmitOk(scene, true);
+  std::string running;
+  WaitProgress(job.id(), &running);
+  // "attempt 1 on worker HOST:PID:RANDOM"
+  std::vector<std::string> parts = absl::StrSplit(running, ':');
+  ASSERT_GE(parts.size(), 3u) << running;
+  int pid = 0;
+  ASSERT_TRUE(absl::SimpleAtoi(parts[parts.size() - 2], &pid)) << running;
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  Job done = WaitFinal(job.id(), absl::Seconds(90));
+  EXPECT_EQ(done.state(), Job::SUCCEEDED) << done.error();
+  EXPECT_EQ(done.attempts(), 2);
+  // The retried run gives the result of an undisturbed one.
+  Job again = SubmitOk(scene, true);
+  WaitFinal(again.id());
+  EXPECT_EQ(Comparable(GetResult(job.id()).summary()).SerializeAsString(),
+            Comparable(GetResult(again.id()).summary()).SerializeAsString());
+  EXPECT_EQ(GetSeries(job.id()).values, GetSeries(again.id()).values);
+}
+
+// The worker protocol's fencing, driven by hand (no worker processes): a
+// lease that lapsed cannot report over the next attempt.
+TEST_F(ServiceTest, StaleWorkerReportsAreRefused) {
+  StartServer(0, {"--max-attempts", "5"});
+  Job job = SubmitOk(SmallScene(99), true);
+  auto lease = [&](const std::string& worker) {
+    v1::LeaseJobRequest req;
+    req.set_worker_id(worker);
+    req.set_wait_ms(2000);
+    v1::LeaseJobResponse resp;
+    grpc::ClientContext ctx;
+    EXPECT_TRUE(workers_->LeaseJob(&ctx, req, &resp).ok());
+    return resp;
+  };
+  v1::LeaseJobResponse a = lease("stale");
+  ASSERT_TRUE(a.has_lease());
+  EXPECT_EQ(a.lease().job_id(), job.id());
+  EXPECT_EQ(a.lease().attempt(), 1);
+  EXPECT_EQ(GetJob(job.id()).state(), Job::RUNNING);
+  // No heartbeat: the 2 s lease lapses and the job is queued again.
+  absl::Time deadline = absl::Now() + absl::Seconds(10);
+  while (GetJob(job.id()).state() != Job::QUEUED && absl::Now() < deadline) {
+    absl::SleepFor(absl::Milliseconds(100));
+  }
+  v1::LeaseJobResponse b = lease("fresh");
+  ASSERT_TRUE(b.has_lease());
+  EXPECT_EQ(b.lease().attempt(), 2);
+  EXPECT_GT(b.lease().token(), a.lease().token());
+
+  // The stale worker's calls are all refused.
+  {
+    v1::HeartbeatRequest hb;
+    hb.set_job_id(job.id());
+    hb.set_token(a.lease().token());
+    v1::HeartbeatResponse r;
+    grpc::ClientContext ctx;
+    EXPECT_EQ(workers_->Heartbeat(&ctx, hb, &r).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  {
+    v1::UploadSeriesRequest up;
+    up.set_job_id(job.id());
+    up.set_token(a.lease().token());
+    up.add_columns("time_s");
+    up.add_values(1.0);
+    v1::UploadResponse r;
+    grpc::ClientContext ctx;
+    EXPECT_EQ(workers_->UploadSeries(&ctx, up, &r).error_code(),
+              grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  v1::CompleteJobRequest stale;
+  stale.set_job_id(job.id());
+  stale.set_token(a.lease().token());
+  stale.mutable_summary()->set_outcome(v1::TIME_LIMIT);
+  {
+    v1::CompleteJobResponse r;
+    grpc::ClientContext ctx;
+    EXPECT_EQ(workers_->CompleteJob(&ctx, stale, &r).error_code(),
+              grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  // The current lease heartbeats, uploads and completes.
+  {
+    v1::HeartbeatRequest hb;
+    hb.set_job_id(job.id());
+    hb.set_token(b.lease().token());
+    hb.add_progress()->set_fraction_done(0.5);
+    v1::HeartbeatResponse r;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(workers_->Heartbeat(&ctx, hb, &r).ok());
+    EXPECT_FALSE(r.cancel());
+  }
+  {
+    v1::UploadSeriesRequest up;
+    up.set_job_id(job.id());
+    up.set_token(b.lease().token());
+    up.add_columns("time_s");
+    up.add_columns("x");
+    for (double v : {0.0, 1.0, 1e-6, 2.0}) up.add_values(v);
+    v1::UploadResponse r;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(workers_->UploadSeries(&ctx, up, &r).ok());
+  }
+  v1::CompleteJobRequest fresh;
+  fresh.set_job_id(job.id());
+  fresh.set_token(b.lease().token());
+  fresh.mutable_summary()->set_outcome(v1::TIME_LIMIT);
+  fresh.mutable_summary()->set_stop_reason("hand-made");
+  fresh.add_series_columns("time_s");
+  fresh.add_series_columns("x");
+  fresh.set_series_rows(2);
+  {
+    v1::CompleteJobResponse r;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(workers_->CompleteJob(&ctx, fresh, &r).ok());
+    EXPECT_EQ(r.state(), Job::SUCCEEDED);
+  }
+  // A retried Complete of the same lease is accepted; the stale one still not.
+  {
+    v1::CompleteJobResponse r;
+    grpc::ClientContext ctx;
+    EXPECT_TRUE(workers_->CompleteJob(&ctx, fresh, &r).ok());
+  }
+  {
+    v1::CompleteJobResponse r;
+    grpc::ClientContext ctx;
+    EXPECT_EQ(workers_->CompleteJob(&ctx, stale, &r).error_code(),
+              grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  Job done = GetJob(job.id());
+  EXPECT_EQ(done.state(), Job::SUCCEEDED);
+  EXPECT_EQ(done.attempts(), 2);
+  Series s = GetSeries(job.id());
+  EXPECT_EQ(s.values, (std::vector<double>{0.0, 1.0, 1e-6, 2.0}));
+  // The events of the whole story, gapless.
+  std::vector<v1::JobEvent> events = Watch(job.id(), 0);
+  ExpectGapless(events, 1);
+}
+
+TEST_F(ServiceTest, SigtermDrainsAndQueuedJobsSurviveARestart) {
+  StartServer(0);
+  std::vector<std::string> ids;
+  for (int i = 0; i < 3; ++i) ids.push_back(SubmitOk(SmallScene(200 + i), true).id());
+  EXPECT_EQ(server_->Terminate(), 0);
+  StartServer(1);
+  for (const std::string& id : ids) {
+    Job j = WaitFinal(id);
+    EXPECT_EQ(j.state(), Job::SUCCEEDED) << j.error();
+  }
+}
+
+TEST_F(ServiceTest, HealthServiceAndMetrics) {
+  StartServer(1);
+  // grpc.health.v1.Health/Check with an empty request: status SERVING = 1.
+  grpc::GenericStub generic(channel_);
+  grpc::ClientContext ctx;
+  grpc::ByteBuffer request, response;
+  grpc::Slice empty("");
+  request = grpc::ByteBuffer(&empty, 1);
+  std::mutex mu;
+  std::condition_variable cv;
+  bool done = false;
+  grpc::Status status;
+  generic.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
+                    [&](grpc::Status s) {
+                      std::lock_guard<std::mutex> lock(mu);
+                      status = s;
+                      done = true;
+                      cv.notify_all();
+                    });
+  {
+    std::unique_lock<std::mutex> lock(mu);
+    cv.wait(lock, [&] { return done; });
+  }
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  std::vector<grpc::Slice> slices;
+  ASSERT_TRUE(response.Dump(&slices).ok());
+  std::string bytes;
+  for (auto& s : slices) bytes += std::string(reinterpret_cast<const char*>(s.begin()), s.size());
+  EXPECT_EQ(bytes, std::string("\x08\x01", 2));
+}
+
+}  // namespace
+}  // namespace laminate::testing

@@ -48,6 +48,7 @@ void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, doubl
   }
   s.rows.dissipated_j.assign(s.nj, 0.0);
   s.rows.released_j.assign(s.nj, 0.0);
+  s.rows.released_new_j.assign(s.nj, 0.0);
   s.rows.failed_weight.assign(s.nj, 0.0);
   s.rows.stored_j.assign(s.nj, 0.0);
   s.rows.new_failures.assign(s.nj, 0);

@@ -13,7 +13,9 @@ ForceTotals SumForceTallies(const std::vector<PlyState>& plies) {
     for (const ElementSet* s : {&p.ex, &p.ey}) {
       for (double v : s->rows.stored_j) f.elastic_j += v;
       for (double v : s->rows.dissipated_j) f.viscous_j += v;
-      for (double v : s->rows.released_j) f.released_j += v;
+      // An element failing at this step still applied its force and is in
+      // the stored energy of this step: it counts as released from the next.
+      for (int j = 0; j < s->nj; ++j) f.released_j += s->rows.released_j[j] - s->rows.released_new_j[j];
     }
   }
   return f;

@@ -105,7 +105,9 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
         const double limit = kScatter ? strength[k] : uniform_strength;
         if (sigma > limit && factor[k] > 0.0) {
           // Its stored energy is booked as released (SPEC §4).
-          set.rows.released_j[row] += volume * factor[k] * EnergyDensity<kKind>(set, eps, e2);
+          const double u = volume * factor[k] * EnergyDensity<kKind>(set, eps, e2);
+          set.rows.released_j[row] += u;
+          set.rows.released_new_j[row] += u;
           set.rows.failed_weight[row] += factor[k] >= 1.0 ? 1.0 : factor[k];
           set.rows.new_failures[row] += 1;
           factor[k] = 0.0;

@@ -18,6 +18,7 @@ enum class ElementLaw { kElastic, kZener };
 struct RowTallies {
   std::vector<double> dissipated_j;   // viscous work so far (Zener)
   std::vector<double> released_j;     // energy of failed elements so far
+  std::vector<double> released_new_j; // of those, failed in the current step
   std::vector<double> failed_weight;  // failed elements so far (weighted)
   std::vector<double> stored_j;       // stored energy at the last energy step
   std::vector<int32_t> new_failures;  // failures found in the current step

@@ -47,10 +47,18 @@ inline double Dist2(Vec a, Vec b) {
 void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface& bi) {
   PlyState& up = plies[bi.upper];
   PlyState& lo = plies[bi.upper + 1];
+  active_.clear();
+  // A node more than `gap` behind the upper ply cannot cross it in one step
+  // unless the two approach faster than gap/dt (0.25 mm in 56 ns: 4.5 km/s).
+  const double gap = 0.25 * up.element_length_m;
+  const double reach = 2.0 * up.element_length_m;
   for (int o : bi.debonded_nodes) {
+    const int p = bi.nearest[o];
+    const double dx = lo.x[o] - up.x[p], dy = lo.y[o] - up.y[p], dz = lo.z[o] - up.z[p];
+    if (dz > gap && dx * dx + dy * dy < reach * reach) continue;
+    active_.push_back(o);
     lo.prev_vx[o] = lo.vx[o], lo.prev_vy[o] = lo.vy[o], lo.prev_vz[o] = lo.vz[o];
     // The nearest upper node and its neighbours (the walk rarely goes further).
-    const int p = bi.nearest[o];
     const int i = p % up.nx, j = p / up.nx;
     for (int dj = -1; dj <= 1; ++dj) {
       for (int di = -1; di <= 1; ++di) {
@@ -68,7 +76,7 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
   const PlyState& lo = plies[bi.upper + 1];
   corrections_.clear();
   const int di[4] = {1, 0, -1, 0}, dj[4] = {0, 1, 0, -1};
-  for (int o : bi.debonded_nodes) {
+  for (int o : active_) {
     const Vec po = Pos(lo, o);
     // Walk to the nearest upper node.
     int p = bi.nearest[o];

@@ -8,6 +8,10 @@
 // other way by OS/2. All corrections are gathered first and applied after
 // every node was checked, as dv = du/dt.
 //
+// Cost: before each step, nodes that lie clearly behind the upper ply (more
+// than a gap no node pair can close in one step) are left out, so a large
+// delaminated area that has opened costs one distance check per node.
+//
 // Choice: R is O's projection along the face normal rather than along O's
 // velocity ray (the ray is ill-defined for a node at rest or moving in plane);
 // for a node that just crossed, both pick the same face.
@@ -37,6 +41,7 @@ class PlyContact {
   };
   std::vector<Correction> corrections_;
   std::vector<VelocityCorrection> applied_;
+  std::vector<int32_t> active_;  // debonded nodes that may touch this step
 };
 
 }  // namespace laminate::solver::internal

@@ -128,6 +128,7 @@ bool SimulationImpl::ScanNewFailures(double t) {
       for (int j = 0; j < s->nj; ++j) {
         if (s->rows.new_failures[j] == 0) continue;
         s->rows.new_failures[j] = 0;
+        s->rows.released_new_j[j] = 0;
         any = true;
         if (first_failure_t_ >= 0) continue;
         first_failure_t_ = t;

@@ -4,14 +4,16 @@
 //
 // stdout: the RunSummary as JSON and nothing else. stderr: errors, and a
 // progress bar when stderr is a terminal. SIGINT stops the run (CANCELLED);
-// outputs are still written; a second SIGINT kills the process.
+// outputs are still written; a second SIGINT kills the process. SIGTERM does
+// the same as SIGINT (a supervisor or `timeout` stopping the run).
 //
 // Exit codes: 0 the run completed (any outcome but the two below),
 //             1 file / IO / internal error,
 //             2 the scene is invalid (parse or validation message on stderr),
 //             3 the run ended UNSTABLE,
 //             64 bad command line,
-//             130 the run was cancelled by SIGINT (outputs written).
+//             130 (143) the run was cancelled by SIGINT (SIGTERM); outputs
+//             were written.
 #include <unistd.h>
 
 #include <atomic>
@@ -26,6 +28,7 @@
 #include "CLI/CLI.hpp"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
 #include "laminate/v1/result.pb.h"
 #include "laminate/v1/scene.pb.h"
 #include "proto_convert/result_convert.h"
@@ -48,19 +51,29 @@ constexpr int kExitCancelled = 130;
 
 static_assert(std::atomic<bool>::is_always_lock_free,
               "the SIGINT handler needs a lock-free flag");
+static_assert(std::atomic<int>::is_always_lock_free,
+              "the SIGINT handler needs a lock-free signal number");
 std::atomic<bool> g_stop_requested{false};
+std::atomic<int> g_stop_signal{0};
 
-extern "C" void OnSigint(int) {
+extern "C" void OnStopSignal(int signal_number) {
+  g_stop_signal.store(signal_number, std::memory_order_relaxed);
   g_stop_requested.store(true, std::memory_order_relaxed);
 }
 
-// SA_RESETHAND: the first SIGINT asks the run to stop, a second one kills.
-void InstallSigintHandler() {
+// SA_RESETHAND: the first signal asks the run to stop, a second one kills.
+void InstallStopHandlers() {
   struct sigaction action = {};
-  action.sa_handler = OnSigint;
+  action.sa_handler = OnStopSignal;
   sigemptyset(&action.sa_mask);
   action.sa_flags = SA_RESETHAND | SA_RESTART;
   sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+void RestoreDefaultHandlers() {
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
 }
 
 void PrintError(const std::string& message) {
@@ -133,11 +146,11 @@ int Run(const Args& args) {
                             simulation.status().ToString()));
     return absl::IsInvalidArgument(simulation.status()) ? kExitBadScene : kExitIo;
   }
-  InstallSigintHandler();
+  InstallStopHandlers();
   ProgressObserver observer(&g_stop_requested, ::isatty(STDERR_FILENO) == 1);
   const solver::RunResult result = (*simulation)->Run(&observer);
   observer.Finish();
-  std::signal(SIGINT, SIG_DFL);
+  RestoreDefaultHandlers();
 
   // 5. Report.
   v1::RunSummary summary = convert::SummaryToProto(result.summary);
@@ -168,6 +181,10 @@ int Run(const Args& args) {
       PrintError("run ended UNSTABLE: " + result.summary.stop_reason);
       return kExitUnstable;
     case solver::Outcome::kCancelled:
+      if (const int signal_number = g_stop_signal.load(); signal_number != 0) {
+        PrintError(absl::StrCat("run cancelled by signal ", signal_number));
+        return 128 + signal_number;
+      }
       PrintError("run cancelled");
       return kExitCancelled;
     default:
@@ -183,7 +200,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Run one ballistic-impact scene (JSON, laminate.v1.Scene) and print its "
       "RunSummary as JSON on stdout.\nExit: 0 completed, 1 IO error, 2 invalid "
-      "scene, 3 UNSTABLE, 130 cancelled (SIGINT).",
+      "scene, 3 UNSTABLE, 130/143 cancelled (SIGINT/SIGTERM).",
       "laminate-sim"};
   app.add_option("SCENE", args.scene_path, "scene file (JSON)")->required();
   CLI::Option* velocity = app.add_option(

@@ -1,11 +1,25 @@
 #include "solver/tools/progress_observer.h"
 
+#include <sys/ioctl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "absl/strings/str_format.h"
 
 namespace laminate::tools {
+namespace {
+
+// Columns of the terminal behind `out`, or 0 if unknown.
+int TerminalColumns(std::FILE* out) {
+  struct winsize size = {};
+  if (::ioctl(::fileno(out), TIOCGWINSZ, &size) != 0) return 0;
+  return size.ws_col;
+}
+
+}  // namespace
 
 std::string ProgressLine(const solver::ProgressFrame& frame, int bar_width) {
   double fraction = frame.fraction_done;
@@ -31,8 +45,14 @@ solver::ObserverAction ProgressObserver::OnProgress(
   if (show_bar_) {
     const auto now = std::chrono::steady_clock::now();
     if (!drawn_ || now - last_draw_ >= std::chrono::milliseconds(100)) {
-      // \r and "erase to end of line": the line may have got shorter.
-      std::fprintf(out_, "\r%s\033[K", ProgressLine(frame).c_str());
+      // Shorter than the terminal (a wrapped line cannot be redrawn with \r);
+      // "erase to end of line" as the line may have got shorter.
+      std::string line = ProgressLine(frame);
+      const int columns = TerminalColumns(out_);
+      if (columns > 1 && line.size() >= static_cast<size_t>(columns)) {
+        line.resize(static_cast<size_t>(columns - 1));
+      }
+      std::fprintf(out_, "\r%s\033[K", line.c_str());
       std::fflush(out_);
       drawn_ = true;
       last_draw_ = now;

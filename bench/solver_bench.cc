@@ -1,0 +1,125 @@
+// Solver cost per node-step, medians of repeated runs, one scene against
+// another in one run of this program (issue 2: what a scene pays for the
+// modules it enables; issue 5: the LAMMPS-equivalent network).
+//
+//   solver_bench [--repeats N] [--threads N] [--steps N]
+//
+// Scenes:
+//   elastic_sheet   one elastic woven ply, no failure, 111 x 121 nodes (full),
+//                   1 mm, node mass 7.3e-8 kg, k = 1.85e7 N/m both directions,
+//                   dt = 2e-8 s, x edges clamped, a 4.75 mm sphere driven at
+//                   100 m/s (the LAMMPS peer network)
+//   laminate        the published scene (two bonded Zener plies with failure,
+//                   both contacts), quarter model, default step
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "solver/simulation.h"
+
+namespace {
+using namespace laminate::solver;
+
+Scene ElasticSheet(int steps) {
+  Scene s;
+  Material yarn;
+  yarn.name = "elastic_yarn";
+  yarn.law = Law::kElastic;
+  yarn.elastic_modulus_pa = 37.6 * 8.73e9;
+  yarn.strength_pa = 0;
+  // Woven plies share the fibre mass between the two directions; this density
+  // gives each direction the laminate fibre's section: A = 5.65e-8 m2,
+  // k = E A / L = 1.85e7 N/m, with the node mass 0.073 kg/m2 x L^2 = 7.3e-8 kg.
+  yarn.density_kg_m3 = 0.073 * 0.75 / 2 / (0.0548 / 970.0);
+  s.materials = {yarn};
+  Ply p;
+  p.kind = PlyKind::kWoven;
+  p.fibre_material = 0;
+  p.resin_material = -1;
+  p.areal_density_kg_m2 = 0.073;
+  p.fibre_mass_fraction = 0.75;
+  s.plies = {p};
+  s.interfaces.clear();
+  s.symmetry = Symmetry::kFull;
+  s.projectile.diameter_m = 9.5e-3;
+  s.projectile.velocity_m_s = 100;
+  s.projectile.prescribed_velocity = true;
+  s.controls.time_step_s = 2e-8;
+  s.controls.end_time_s = steps * 2e-8;
+  return s;
+}
+
+Scene Laminate(int steps) {
+  Scene s;
+  Material fibre;
+  fibre.name = "spectra1000";
+  fibre.strength_pa = 7.5e9;
+  Material resin;
+  resin.name = "kraton_d1107";
+  resin.law = Law::kElastic;
+  resin.elastic_modulus_pa = 21.4e6;
+  resin.density_kg_m3 = 920;
+  s.materials = {fibre, resin};
+  Ply a;
+  a.fibre_material = 0;
+  a.resin_material = 1;
+  Ply b = a;
+  b.fibres_along_x = false;
+  s.plies = {a, b};
+  s.interfaces = {Interface{}};
+  s.controls.time_step_s = 2e-8;  // the same step as the sheet: cost per step compared
+  s.controls.end_time_s = steps * 2e-8;
+  return s;
+}
+
+struct Figures {
+  double ns_per_node_step;
+  double wall_s;
+  long nodes, steps;
+};
+
+Figures Measure(const Scene& scene, int threads, int repeats) {
+  std::vector<double> ns;
+  Figures f{};
+  for (int r = 0; r < repeats; ++r) {
+    auto sim = Simulation::Create(scene, {threads});
+    if (!sim.ok()) {
+      std::fprintf(stderr, "%s\n", std::string(sim.status().message()).c_str());
+      std::exit(2);
+    }
+    RunResult res = (*sim)->Run(nullptr);
+    const auto& s = res.summary;
+    f.nodes = s.nodes, f.steps = s.steps;
+    ns.push_back(s.wall_time_s * 1e9 / (double(s.nodes) * double(s.steps)));
+    f.wall_s = s.wall_time_s;
+  }
+  std::sort(ns.begin(), ns.end());
+  f.ns_per_node_step = ns[ns.size() / 2];
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeats = 5, threads = 1, steps = 7500;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--steps") && i + 1 < argc) steps = std::atoi(argv[++i]);
+  }
+  std::printf("scene            nodes   steps  ns/node-step (median of %d)  node-steps/s\n", repeats);
+  const Figures e = Measure(ElasticSheet(steps), threads, repeats);
+  std::printf("elastic_sheet  %7ld %7ld  %8.2f                     %.3g\n", e.nodes, e.steps,
+              e.ns_per_node_step, 1e9 / e.ns_per_node_step);
+  // Up to the first fibre failure (~125 us at 100 m/s): the laminate's
+  // modules all run, none of the post-failure clean-up dominates.
+  const Figures l = Measure(Laminate(steps), threads, repeats);
+  std::printf("laminate       %7ld %7ld  %8.2f                     %.3g\n", l.nodes, l.steps,
+              l.ns_per_node_step, 1e9 / l.ns_per_node_step);
+  std::printf("laminate / elastic_sheet cost per node-step: %.2f\n",
+              l.ns_per_node_step / e.ns_per_node_step);
+  return 0;
+}

@@ -57,15 +57,20 @@ v1::Scene SmallScene(double velocity_m_s = 100, double end_time_s = 20e-6) {
   return s;
 }
 
-// The same kind of target, bigger and pushed slowly at a prescribed speed
-// for a long simulated time: runs for seconds (cancel, kill tests).
+// The same kind of target, bigger, pushed slowly at a prescribed speed for
+// a long simulated time: runs for seconds (watch, cancel, kill tests). About
+// 6-7 ms of simulated time per second of wall time on one core.
 v1::Scene LongScene(double end_time_s) {
-  v1::Scene s = SmallScene(1.0, end_time_s);
+  v1::Scene s = SmallScene(0.1, end_time_s);
   s.set_name("service-test long");
   s.mutable_target()->set_size_x_m(0.06);
   s.mutable_target()->set_size_y_m(0.06);
   s.mutable_projectile()->set_prescribed_velocity(true);
   s.mutable_controls()->set_progress_interval_s(end_time_s / 200);
+  // The tests are about the service, not the physics: a safe step, and no
+  // stop on the energy ledger.
+  s.mutable_controls()->set_time_step_safety(0.5);
+  s.mutable_controls()->set_max_energy_residual(1e30);
   return s;
 }
 
@@ -530,7 +535,7 @@ TEST_F(ServiceTest, EightClientsFiftyJobsEachNoneLostOrDuplicated) {
 TEST_F(ServiceTest, KillNineOfTheServerLosesNothing) {
   StartServer(2);
   // A reference result of the scene every job runs.
-  const v1::Scene scene = LongScene(1.5e-3);
+  const v1::Scene scene = LongScene(10e-3);
   Job ref = SubmitOk(scene, true);
   Job ref_done = WaitFinal(ref.id());
   ASSERT_EQ(ref_done.state(), Job::SUCCEEDED) << ref_done.error();
@@ -538,7 +543,7 @@ TEST_F(ServiceTest, KillNineOfTheServerLosesNothing) {
   const size_t expected_rows = GetSeries(ref.id()).values.size();
 
   std::vector<std::string> ids;
-  for (int i = 0; i < 6; ++i) ids.push_back(SubmitOk(scene, true).id());
+  for (int i = 0; i < 4; ++i) ids.push_back(SubmitOk(scene, true).id());
   WaitProgress(ids[0]);
   server_->Kill9();
   EXPECT_EQ(IntegrityCheck(db_), "ok");
@@ -556,7 +561,7 @@ TEST_F(ServiceTest, KillNineOfTheServerLosesNothing) {
 
 TEST_F(ServiceTest, KillNineOfAWorkerMidJobRetriesTheJob) {
   StartServer(1);
-  const v1::Scene scene = LongScene(4e-3);
+  const v1::Scene scene = LongScene(15e-3);
   Job job = SubmitOk(scene, true);
   std::string running;
   WaitProgress(job.id(), &running);

@@ -522,6 +522,18 @@ solver::Scene Build(const v1::Scene& s) {
   return out;
 }
 
+// Whether `message` starts "some.field[0].path: ".
+bool StartsWithFieldPath(absl::string_view message) {
+  const size_t colon = message.find(": ");
+  if (colon == absl::string_view::npos || colon == 0) return false;
+  for (char c : message.substr(0, colon)) {
+    const bool path_char = absl::ascii_islower(c) || absl::ascii_isdigit(c) ||
+                           c == '_' || c == '.' || c == '[' || c == ']';
+    if (!path_char) return false;
+  }
+  return true;
+}
+
 // The solver's own estimate: stable step and step count.
 absl::Status CheckEstimate(const solver::Scene& scene,
                            const solver::SceneLimits& limits) {
@@ -529,7 +541,7 @@ absl::Status CheckEstimate(const solver::Scene& scene,
   if (absl::IsUnimplemented(estimate.status())) return absl::OkStatus();
   if (!estimate.ok()) {
     const absl::string_view message = estimate.status().message();
-    const bool has_path = absl::StartsWith(message, "controls.");
+    const bool has_path = StartsWithFieldPath(message);
     const bool about_step =
         absl::StrContains(absl::AsciiStrToLower(message), "step");
     if (absl::IsInvalidArgument(estimate.status()) && about_step && !has_path) {

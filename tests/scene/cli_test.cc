@@ -136,5 +136,37 @@ TEST_F(CliTest, RunsAShortSceneAndWritesOutputs) {
   EXPECT_TRUE(found_snapshot);
 }
 
+// SIGINT stops a long run through the observer: outcome CANCELLED, outputs
+// still written, exit 130.
+TEST_F(CliTest, SigintCancelsAndStillWritesOutputs) {
+  v1::Scene scene = testing::SpectraScene();
+  scene.mutable_controls()->set_time_step_safety(0.05);  // a long run
+  scene.mutable_controls()->set_end_time_s(5e-3);
+  const std::string path = Write("long.json", *convert::MessageToJson(scene));
+  const std::filesystem::path out_dir = dir_ / "out";
+  const std::string out = (dir_ / "stdout").string();
+  const std::string err = (dir_ / "stderr").string();
+  // The run in the background, SIGINT after half a second; the script exits
+  // with the CLI's code.
+  const std::string script = Write(
+      "cancel.sh",
+      absl::StrCat(Quoted(LAMINATE_SIM_PATH), " ", Quoted(path), " --out ",
+                   Quoted(out_dir.string()), " >", Quoted(out), " 2>", Quoted(err),
+                   " &\npid=$!\nsleep 0.5\nkill -INT $pid\nwait $pid\n"));
+  const int status = std::system(absl::StrCat("sh ", Quoted(script)).c_str());
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  out_ = testing::ReadText(out);
+  err_ = testing::ReadText(err);
+  if (code == 1 && err_.find("UNIMPLEMENTED") != std::string::npos) {
+    GTEST_SKIP() << "solver not built yet: " << err_;
+  }
+  ASSERT_EQ(code, 130) << err_;
+  v1::RunSummary summary;
+  ASSERT_TRUE(convert::ParseJson(out_, &summary).ok()) << out_;
+  EXPECT_EQ(summary.outcome(), v1::CANCELLED);
+  EXPECT_TRUE(std::filesystem::exists(out_dir / "summary.json"));
+  EXPECT_TRUE(std::filesystem::exists(out_dir / "series.csv"));
+}
+
 }  // namespace
 }  // namespace laminate

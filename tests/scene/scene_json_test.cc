@@ -71,7 +71,7 @@ TEST(SceneJsonTest, UnknownTopLevelFieldIsRejectedByName) {
   absl::StatusOr<v1::Scene> s = SceneFromJson(R"({"name": "x", "bogus_field": 1})");
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(s.status().message(), HasSubstr("bogus_field"));
+  EXPECT_THAT(s.status().message(), HasSubstr("bogus_field: unknown field"));
 }
 
 TEST(SceneJsonTest, UnknownNestedFieldIsRejectedByName) {
@@ -79,7 +79,21 @@ TEST(SceneJsonTest, UnknownNestedFieldIsRejectedByName) {
       SceneFromJson(R"({"projectile": {"diameter_m": 0.01, "speed_m_s": 3}})");
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(s.status().message(), HasSubstr("speed_m_s"));
+  EXPECT_THAT(s.status().message(), HasSubstr("projectile.speed_m_s: unknown field"));
+}
+
+TEST(SceneJsonTest, UnknownFieldInAListIsNamedWithItsIndex) {
+  absl::StatusOr<v1::Scene> s =
+      SceneFromJson(R"({"plies": [{"kind": "WOVEN"}, {"kindd": "WOVEN"}]})");
+  ASSERT_FALSE(s.ok());
+  EXPECT_THAT(s.status().message(), HasSubstr("plies[1].kindd: unknown field"));
+}
+
+TEST(SceneJsonTest, OutOfRangeValueIsNamedWithItsPath) {
+  absl::StatusOr<v1::Scene> s = SceneFromJson(R"({"controls": {"series_rows": -1}})");
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.status().message(), HasSubstr("controls.series_rows: invalid value -1"));
 }
 
 TEST(SceneJsonTest, UnknownEnumNameIsRejected) {

@@ -49,6 +49,7 @@ Scene ElasticSheet(int steps) {
   s.projectile.prescribed_velocity = true;
   s.controls.time_step_s = 2e-8;
   s.controls.end_time_s = steps * 2e-8;
+  s.controls.series_rows = 200;
   return s;
 }
 
@@ -72,6 +73,7 @@ Scene Laminate(int steps) {
   s.interfaces = {Interface{}};
   s.controls.time_step_s = 2e-8;  // the same step as the sheet: cost per step compared
   s.controls.end_time_s = steps * 2e-8;
+  s.controls.series_rows = 200;
   return s;
 }
 
@@ -105,12 +107,20 @@ Figures Measure(const Scene& scene, int threads, int repeats) {
 
 int main(int argc, char** argv) {
   int repeats = 5, threads = 1, steps = 7500;
+  std::string only;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--steps") && i + 1 < argc) steps = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
   }
   std::printf("scene            nodes   steps  ns/node-step (median of %d)  node-steps/s\n", repeats);
+  if (only == "elastic" || only == "laminate") {
+    const Figures f = Measure(only == "elastic" ? ElasticSheet(steps) : Laminate(steps), threads, repeats);
+    std::printf("%-14s %7ld %7ld  %8.2f                     %.3g\n", only.c_str(), f.nodes, f.steps,
+                f.ns_per_node_step, 1e9 / f.ns_per_node_step);
+    return 0;
+  }
   const Figures e = Measure(ElasticSheet(steps), threads, repeats);
   std::printf("elastic_sheet  %7ld %7ld  %8.2f                     %.3g\n", e.nodes, e.steps,
               e.ns_per_node_step, 1e9 / e.ns_per_node_step);

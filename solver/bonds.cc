@@ -18,27 +18,51 @@ void BondStage::Rows(std::vector<PlyState>& plies, BondedInterface& bi, int j0, 
   PlyState& a = plies[bi.upper];
   PlyState& b = plies[bi.upper + 1];
   const int nx = a.nx;
+  const double d2max = bi.delta_debond_m * bi.delta_debond_m;
+  const bool both = both_directions_;
+  double* __restrict ax = a.x.data();
+  double* __restrict ay = a.y.data();
+  double* __restrict az = a.z.data();
+  double* __restrict avx = a.vx.data();
+  double* __restrict avy = a.vy.data();
+  double* __restrict avz = a.vz.data();
+  double* __restrict bx = b.x.data();
+  double* __restrict by = b.y.data();
+  double* __restrict bz = b.z.data();
+  double* __restrict bvx = b.vx.data();
+  double* __restrict bvy = b.vy.data();
+  double* __restrict bvz = b.vz.data();
+  const double* __restrict ma = a.mass.data();
+  const double* __restrict mb = b.mass.data();
+  uint8_t* __restrict bonded = bi.bonded.data();
   for (int j = j0; j < j1; ++j) {
-    bool debonded = false;
-    for (int n = j * nx, end = n + nx; n < end; ++n) {
-      if (!bi.bonded[n]) continue;
-      if (Breaks(a, b, bi, n)) {
-        bi.bonded[n] = 0;
-        debonded = true;
-        continue;
-      }
-      const double w = a.mass[n] + b.mass[n];
-      const double ca = a.mass[n] / w, cb = b.mass[n] / w;
-      const double x = ca * a.x[n] + cb * b.x[n];
-      const double y = ca * a.y[n] + cb * b.y[n];
-      const double z = ca * a.z[n] + cb * b.z[n];
-      const double vx = ca * a.vx[n] + cb * b.vx[n];
-      const double vy = ca * a.vy[n] + cb * b.vy[n];
-      const double vz = ca * a.vz[n] + cb * b.vz[n];
-      a.x[n] = b.x[n] = x, a.y[n] = b.y[n] = y, a.z[n] = b.z[n] = z;
-      a.vx[n] = b.vx[n] = vx, a.vy[n] = b.vy[n] = vy, a.vz[n] = b.vz[n] = vz;
+    int broke = 0;
+    // Branch-free so that it vectorises: every pair is merged or kept by a
+    // select; a breaking bond (rare) is flagged for the serial scan.
+#pragma omp simd reduction(| : broke)
+    for (int n = j * nx; n < (j + 1) * nx; ++n) {
+      const double dx = bx[n] - ax[n], dy = by[n] - ay[n], dz = bz[n] - az[n];
+      const bool is_bonded = bonded[n] != 0;
+      const bool breaks = is_bonded && (dz > 0.0 || both) && dx * dx + dy * dy + dz * dz > d2max;
+      const bool merge = is_bonded && !breaks;
+      broke |= static_cast<int>(breaks);
+      bonded[n] = static_cast<uint8_t>(merge);
+      const double w = ma[n] + mb[n];
+      const double ca = ma[n] / w, cb = mb[n] / w;
+      const double x = ca * ax[n] + cb * bx[n];
+      const double y = ca * ay[n] + cb * by[n];
+      const double z = ca * az[n] + cb * bz[n];
+      const double vx = ca * avx[n] + cb * bvx[n];
+      const double vy = ca * avy[n] + cb * bvy[n];
+      const double vz = ca * avz[n] + cb * bvz[n];
+      ax[n] = merge ? x : ax[n], bx[n] = merge ? x : bx[n];
+      ay[n] = merge ? y : ay[n], by[n] = merge ? y : by[n];
+      az[n] = merge ? z : az[n], bz[n] = merge ? z : bz[n];
+      avx[n] = merge ? vx : avx[n], bvx[n] = merge ? vx : bvx[n];
+      avy[n] = merge ? vy : avy[n], bvy[n] = merge ? vy : bvy[n];
+      avz[n] = merge ? vz : avz[n], bvz[n] = merge ? vz : bvz[n];
     }
-    bi.row_new_debond[j] = debonded;
+    bi.row_new_debond[j] = static_cast<uint8_t>(broke);
   }
 }
 

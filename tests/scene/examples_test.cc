@@ -1,13 +1,16 @@
 // Every examples/*.json parses, converts and validates.
 #include <algorithm>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "proto_convert/scene_convert.h"
 #include "proto_convert/scene_json.h"
+#include "solver/simulation.h"
 #include "tests/scene/test_scene.h"
 
 namespace laminate::convert {
@@ -86,6 +89,49 @@ TEST(ExamplesTest, SpectraExampleHashesLikeTheCodedScene) {
   v1::Scene coded = testing::SpectraScene();
   *coded.mutable_controls() = scene->controls();  // the example adds snapshots
   EXPECT_EQ(SceneHash(*scene), SceneHash(coded));
+}
+
+// The solver accepts every example and runs its first microseconds stably.
+TEST(ExamplesTest, EveryExampleStartsInTheSolver) {
+  for (const std::string& file : ExampleFiles()) {
+    SCOPED_TRACE(file);
+    absl::StatusOr<v1::Scene> scene = SceneFromJson(testing::ReadText(file), file);
+    ASSERT_TRUE(scene.ok()) << scene.status();
+    scene->mutable_controls()->set_end_time_s(3e-6);
+    absl::StatusOr<solver::Scene> converted = SceneFromProto(*scene);
+    ASSERT_TRUE(converted.ok()) << converted.status();
+    absl::StatusOr<std::unique_ptr<solver::Simulation>> sim =
+        solver::Simulation::Create(*converted);
+    if (absl::IsUnimplemented(sim.status())) GTEST_SKIP() << "solver not built yet";
+    ASSERT_TRUE(sim.ok()) << sim.status();
+    const solver::RunResult result = (*sim)->Run(nullptr);
+    EXPECT_NE(result.summary.outcome, solver::Outcome::kUnstable)
+        << result.summary.stop_reason;
+    EXPECT_GT(result.summary.steps, 0);
+  }
+}
+
+// The node count that validation limits is the solver's own estimate.
+TEST(ExamplesTest, NodeCountAgreesWithTheSolversEstimate) {
+  for (const std::string& file : ExampleFiles()) {
+    SCOPED_TRACE(file);
+    absl::StatusOr<v1::Scene> scene = SceneFromJson(testing::ReadText(file), file);
+    ASSERT_TRUE(scene.ok());
+    absl::StatusOr<solver::Scene> converted = SceneFromProto(*scene);
+    ASSERT_TRUE(converted.ok());
+    absl::StatusOr<solver::SceneEstimate> estimate = solver::EstimateScene(*converted);
+    if (absl::IsUnimplemented(estimate.status())) GTEST_SKIP() << "solver not built yet";
+    ASSERT_TRUE(estimate.ok()) << estimate.status();
+    // A limit of exactly the estimate passes; one fewer is refused.
+    solver::SceneLimits limits;
+    limits.max_nodes = estimate->nodes;
+    EXPECT_TRUE(SceneFromProto(*scene, limits).ok());
+    limits.max_nodes = estimate->nodes - 1;
+    absl::StatusOr<solver::Scene> refused = SceneFromProto(*scene, limits);
+    ASSERT_FALSE(refused.ok());
+    EXPECT_THAT(refused.status().message(),
+                ::testing::HasSubstr(absl::StrCat("has ", estimate->nodes, " nodes")));
+  }
 }
 
 }  // namespace

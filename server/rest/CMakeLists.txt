@@ -1,0 +1,17 @@
+# The REST/JSON mirror of JobService (cpp-httplib), linked into laminate-server.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+# Pure request translation: no HTTP library, no I/O (unit tests and fuzzing).
+add_library(laminate_rest_request STATIC rest_request.cc rest_status.cc)
+target_include_directories(laminate_rest_request PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(laminate_rest_request
+  PUBLIC laminate_proto absl::status absl::statusor absl::strings
+         absl::str_format)
+
+add_library(laminate_rest STATIC rest_gateway.cc)
+target_include_directories(laminate_rest PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(laminate_rest
+  PUBLIC laminate_grpc absl::statusor
+  PRIVATE laminate_rest_request PkgConfig::CPP_HTTPLIB absl::synchronization
+          absl::time absl::strings Threads::Threads)

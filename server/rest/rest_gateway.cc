@@ -1,0 +1,640 @@
+#include "server/rest/rest_gateway.h"
+
+#include <signal.h>
+#include <sys/socket.h>
+
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+#include <utility>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/synchronization/mutex.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "google/protobuf/util/json_util.h"
+#include "grpcpp/client_context.h"
+#include "httplib.h"
+#include "laminate/v1/jobs.grpc.pb.h"
+#include "server/rest/rest_request.h"
+#include "server/rest/rest_status.h"
+#include "server/rest/stream_pump.h"
+
+namespace laminate::server {
+namespace {
+
+using laminate::v1::JobEvent;
+using laminate::v1::JobService;
+using laminate::v1::TimeSeriesChunk;
+
+// Limits. Fixed here (RestOptions is the server's contract); each bounds what
+// one client can hold.
+constexpr size_t kMaxBodyBytes = size_t{16} << 20;   // larger: 413
+constexpr size_t kWorkerThreads = 64;                // open connections served at once
+constexpr time_t kReadTimeoutS = 15;                 // per read of a request
+constexpr time_t kWriteTimeoutS = 15;                // per write of a response
+constexpr time_t kKeepAliveTimeoutS = 5;
+constexpr size_t kKeepAliveMaxRequests = 100;
+constexpr absl::Duration kUnaryDeadline = absl::Seconds(60);
+constexpr absl::Duration kStreamPoll = absl::Milliseconds(500);
+constexpr absl::Duration kSseKeepAlive = absl::Seconds(15);
+// A time series whose next chunk takes longer than this is abandoned.
+constexpr absl::Duration kSeriesChunkTimeout = absl::Seconds(60);
+constexpr size_t kEventQueue = 64;
+constexpr size_t kChunkQueue = 4;
+
+absl::Status FromGrpc(const grpc::Status& status) {
+  return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
+                      status.error_message());
+}
+
+google::protobuf::util::JsonPrintOptions PrintOptions() {
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  return options;
+}
+
+std::string ToJson(const google::protobuf::Message& message) {
+  std::string out;
+  auto status =
+      google::protobuf::util::MessageToJsonString(message, &out, PrintOptions());
+  if (!status.ok()) {
+    // Only invalid UTF-8 in a string field gets here.
+    return ErrorBody(absl::InternalError(
+        absl::StrCat("cannot encode reply: ", std::string(status.message()))));
+  }
+  return out;
+}
+
+void SendError(httplib::Response& res, const absl::Status& status,
+               int http_status = 0) {
+  res.status = http_status > 0 ? http_status : HttpStatusFromCode(status.code());
+  res.set_content(ErrorBody(status, http_status) + "\n", "application/json");
+}
+
+void SendMessage(httplib::Response& res,
+                 const google::protobuf::Message& message) {
+  res.status = 200;
+  res.set_content(ToJson(message) + "\n", "application/json");
+}
+
+// Shortest text that reads back to the same double.
+void AppendDouble(std::string* out, double value, bool json) {
+  if (!std::isfinite(value)) {
+    if (json) {
+      out->append(std::isnan(value) ? "\"NaN\""
+                  : value > 0       ? "\"Infinity\""
+                                    : "\"-Infinity\"");
+    } else {
+      out->append(std::isnan(value) ? "nan" : value > 0 ? "inf" : "-inf");
+    }
+    return;
+  }
+  char buffer[32];
+  auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  out->append(buffer, end);
+}
+
+absl::string_view EventKind(const JobEvent& event) {
+  switch (event.kind_case()) {
+    case JobEvent::kStateChange: return "state_change";
+    case JobEvent::kProgress: return "progress";
+    case JobEvent::kOverflow: return "overflow";
+    default: return "message";
+  }
+}
+
+// One SSE frame. An overflow frame carries no id, so a reconnecting client's
+// Last-Event-ID stays the last event it really received.
+std::string SseFrame(const JobEvent& event) {
+  std::string frame;
+  if (event.kind_case() != JobEvent::kOverflow) {
+    absl::StrAppend(&frame, "id: ", event.sequence(), "\n");
+  }
+  absl::StrAppend(&frame, "event: ", EventKind(event), "\n", "data: ",
+                  ToJson(event), "\n\n");
+  return frame;
+}
+
+bool ValidMetadataValue(absl::string_view value) {
+  for (char c : value) {
+    if (c < 0x20 || c > 0x7e) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+class RestGateway::Impl {
+ public:
+  Impl(std::shared_ptr<grpc::Channel> channel, RestOptions options)
+      : stub_(JobService::NewStub(channel)), options_(std::move(options)) {}
+
+  ~Impl() { Stop(); }
+
+  absl::Status Start();
+  void Stop();
+  int port() const { return port_; }
+
+ private:
+  // The gRPC calls in flight, so that Stop() can cancel them.
+  class CallRegistration {
+   public:
+    CallRegistration(Impl* impl, grpc::ClientContext* context)
+        : impl_(impl), context_(context) {
+      absl::MutexLock lock(&impl_->mu_);
+      impl_->calls_.insert(context_);
+      if (impl_->stopping_) context_->TryCancel();
+    }
+    ~CallRegistration() {
+      absl::MutexLock lock(&impl_->mu_);
+      impl_->calls_.erase(context_);
+    }
+    CallRegistration(const CallRegistration&) = delete;
+    CallRegistration& operator=(const CallRegistration&) = delete;
+
+   private:
+    Impl* impl_;
+    grpc::ClientContext* context_;
+  };
+
+  // A server stream feeding one HTTP response. Lives as long as the
+  // response's content provider; ends the call when the response is gone.
+  template <typename Response>
+  class Stream {
+   public:
+    Stream(Impl* impl, size_t capacity)
+        : impl_(impl), pump_(capacity), registration_(impl, pump_.context()) {
+      impl_->active_streams_.fetch_add(1);
+    }
+    ~Stream() {
+      pump_.Cancel();
+      pump_.WaitDone();
+      impl_->active_streams_.fetch_sub(1);
+    }
+    StreamPump<Response>& pump() { return pump_; }
+
+    // Per-response state kept by the content provider.
+    Response first;
+    bool have_first = false;
+    bool started = false;
+    size_t columns = 0;
+    bool any_row = false;
+    absl::Time last_write = absl::Now();
+
+   private:
+    Impl* impl_;
+    StreamPump<Response> pump_;
+    CallRegistration registration_;
+  };
+
+  absl::Status Prepare(const httplib::Request& http,
+                       grpc::ClientContext* context, bool unary);
+  void Handle(const httplib::Request& http, httplib::Response& res);
+  template <typename Reply, typename Call>
+  void Unary(const httplib::Request& http, httplib::Response& res, Call call);
+  void HandleWatch(const httplib::Request& http, httplib::Response& res,
+                   const v1::WatchJobRequest& request);
+  void HandleTimeSeries(const httplib::Request& http, httplib::Response& res,
+                        const v1::GetTimeSeriesRequest& request,
+                        SeriesFormat format);
+  void HandleMetrics(httplib::Response& res);
+  void CountResponse(int status);
+
+  std::unique_ptr<JobService::Stub> stub_;
+  const RestOptions options_;
+  httplib::Server http_;
+  std::thread thread_;
+  int port_ = 0;
+  std::atomic<int> active_streams_{0};
+
+  absl::Mutex mu_;
+  std::set<grpc::ClientContext*> calls_ ABSL_GUARDED_BY(mu_);
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+  bool stopped_ ABSL_GUARDED_BY(mu_) = false;
+  std::map<int, uint64_t> responses_by_code_ ABSL_GUARDED_BY(mu_);
+};
+
+absl::Status RestGateway::Impl::Start() {
+  // A client that disconnects mid-response must not kill the process.
+  struct sigaction current = {};
+  if (sigaction(SIGPIPE, nullptr, &current) == 0 &&
+      current.sa_handler == SIG_DFL) {
+    signal(SIGPIPE, SIG_IGN);
+  }
+  // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, with which a
+  // second server on a busy port would silently share it.
+  http_.set_socket_options([](int sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
+  http_.new_task_queue = [] { return new httplib::ThreadPool(kWorkerThreads); };
+  http_.set_payload_max_length(kMaxBodyBytes);
+  http_.set_read_timeout(kReadTimeoutS, 0);
+  http_.set_write_timeout(kWriteTimeoutS, 0);
+  http_.set_keep_alive_timeout(kKeepAliveTimeoutS);
+  http_.set_keep_alive_max_count(kKeepAliveMaxRequests);
+  auto handler = [this](const httplib::Request& req, httplib::Response& res) {
+    Handle(req, res);
+  };
+  // Routing is ours (rest_request.cc), so every method reaches Handle.
+  http_.Get(".*", handler);
+  http_.Post(".*", handler);
+  http_.Put(".*", handler);
+  http_.Patch(".*", handler);
+  http_.Delete(".*", handler);
+  http_.Options(".*", handler);
+  http_.set_error_handler([](const httplib::Request&, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    if (res.status == 413) {
+      SendError(res,
+                absl::ResourceExhaustedError(absl::StrCat(
+                    "request body larger than ", kMaxBodyBytes, " bytes")),
+                413);
+    } else {
+      res.set_content(
+          ErrorBody(absl::UnknownError(absl::StrCat("HTTP ", res.status)),
+                    res.status) +
+              "\n",
+          "application/json");
+    }
+  });
+  http_.set_exception_handler(
+      [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
+        SendError(res, absl::InternalError("internal error in the REST gateway"));
+      });
+  http_.set_logger([this](const httplib::Request&, const httplib::Response& res) {
+    CountResponse(res.status);
+  });
+
+  if (options_.port == 0) {
+    port_ = http_.bind_to_any_port(options_.host);
+    if (port_ <= 0) {
+      return absl::UnavailableError(
+          absl::StrCat("REST gateway: cannot bind ", options_.host, ":0"));
+    }
+  } else {
+    if (options_.port < 0 || options_.port > 65535) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("REST gateway: bad port ", options_.port));
+    }
+    if (!http_.bind_to_port(options_.host, options_.port)) {
+      return absl::UnavailableError(absl::StrCat(
+          "REST gateway: cannot bind ", options_.host, ":", options_.port));
+    }
+    port_ = options_.port;
+  }
+  thread_ = std::thread([this] { http_.listen_after_bind(); });
+  return absl::OkStatus();
+}
+
+void RestGateway::Impl::Stop() {
+  {
+    absl::MutexLock lock(&mu_);
+    if (stopped_) return;
+    stopped_ = true;
+    stopping_ = true;
+    for (grpc::ClientContext* context : calls_) context->TryCancel();
+  }
+  http_.stop();
+  if (thread_.joinable()) thread_.join();
+}
+
+void RestGateway::Impl::CountResponse(int status) {
+  absl::MutexLock lock(&mu_);
+  ++responses_by_code_[status];
+}
+
+absl::Status RestGateway::Impl::Prepare(const httplib::Request& http,
+                                        grpc::ClientContext* context,
+                                        bool unary) {
+  if (http.has_header("Authorization")) {
+    std::string value = http.get_header_value("Authorization");
+    if (!ValidMetadataValue(value)) {
+      return absl::InvalidArgumentError(
+          "Authorization: header holds characters outside printable ASCII");
+    }
+    context->AddMetadata("authorization", value);
+  }
+  if (!http.remote_addr.empty()) {
+    context->AddMetadata("x-forwarded-for", http.remote_addr);
+  }
+  if (unary) {
+    context->set_deadline(absl::ToChronoTime(absl::Now() + kUnaryDeadline));
+  }
+  return absl::OkStatus();
+}
+
+template <typename Reply, typename Call>
+void RestGateway::Impl::Unary(const httplib::Request& http,
+                              httplib::Response& res, Call call) {
+  grpc::ClientContext context;
+  if (absl::Status s = Prepare(http, &context, /*unary=*/true); !s.ok()) {
+    return SendError(res, s);
+  }
+  CallRegistration registration(this, &context);
+  Reply reply;
+  grpc::Status status = call(&context, &reply);
+  if (!status.ok()) return SendError(res, FromGrpc(status));
+  SendMessage(res, reply);
+}
+
+void RestGateway::Impl::Handle(const httplib::Request& http,
+                               httplib::Response& res) {
+  const std::string accept = http.get_header_value("Accept");
+  const std::string last_event_id = http.get_header_value("Last-Event-ID");
+  HttpRequestView view;
+  view.method = http.method;
+  view.path = http.path;
+  view.query = &http.params;
+  view.body = http.body;
+  view.accept = accept;
+  view.last_event_id = last_event_id;
+  absl::StatusOr<RestRequest> parsed = ParseRestRequest(view);
+  if (!parsed.ok()) return SendError(res, parsed.status());
+  RestRequest& request = *parsed;
+  switch (request.route) {
+    case RestRoute::kMethodNotAllowed:
+      res.set_header("Allow", request.allow);
+      return SendError(
+          res,
+          absl::UnimplementedError(absl::StrCat(
+              http.method, " not allowed on ", http.path, " (allowed: ",
+              request.allow, ")")),
+          405);
+    case RestRoute::kHealth:
+      res.set_content("ok\n", "text/plain");
+      return;
+    case RestRoute::kMetrics:
+      return HandleMetrics(res);
+    case RestRoute::kSubmitJob: {
+      auto& message = std::get<v1::SubmitJobRequest>(request.message);
+      return Unary<v1::Job>(http, res, [&](auto* context, auto* reply) {
+        return stub_->SubmitJob(context, message, reply);
+      });
+    }
+    case RestRoute::kListJobs: {
+      auto& message = std::get<v1::ListJobsRequest>(request.message);
+      return Unary<v1::ListJobsResponse>(http, res, [&](auto* c, auto* r) {
+        return stub_->ListJobs(c, message, r);
+      });
+    }
+    case RestRoute::kGetJob: {
+      auto& message = std::get<v1::GetJobRequest>(request.message);
+      return Unary<v1::Job>(http, res, [&](auto* c, auto* r) {
+        return stub_->GetJob(c, message, r);
+      });
+    }
+    case RestRoute::kCancelJob: {
+      auto& message = std::get<v1::CancelJobRequest>(request.message);
+      return Unary<v1::Job>(http, res, [&](auto* c, auto* r) {
+        return stub_->CancelJob(c, message, r);
+      });
+    }
+    case RestRoute::kDeleteJob: {
+      auto& message = std::get<v1::DeleteJobRequest>(request.message);
+      return Unary<v1::DeleteJobResponse>(http, res, [&](auto* c, auto* r) {
+        return stub_->DeleteJob(c, message, r);
+      });
+    }
+    case RestRoute::kGetResult: {
+      auto& message = std::get<v1::GetResultRequest>(request.message);
+      return Unary<v1::GetResultResponse>(http, res, [&](auto* c, auto* r) {
+        return stub_->GetResult(c, message, r);
+      });
+    }
+    case RestRoute::kGetTimeSeries:
+      return HandleTimeSeries(
+          http, res, std::get<v1::GetTimeSeriesRequest>(request.message),
+          request.series_format);
+    case RestRoute::kWatchJob:
+      return HandleWatch(http, res,
+                         std::get<v1::WatchJobRequest>(request.message));
+  }
+}
+
+void RestGateway::Impl::HandleMetrics(httplib::Response& res) {
+  std::string text = options_.metrics_text ? options_.metrics_text() : "";
+  if (!text.empty() && text.back() != '\n') text.push_back('\n');
+  absl::StrAppend(&text,
+                  "# HELP laminate_http_responses_total HTTP responses of the "
+                  "REST gateway by status code.\n"
+                  "# TYPE laminate_http_responses_total counter\n");
+  {
+    absl::MutexLock lock(&mu_);
+    for (const auto& [code, count] : responses_by_code_) {
+      absl::StrAppend(&text, "laminate_http_responses_total{code=\"", code,
+                      "\"} ", count, "\n");
+    }
+  }
+  absl::StrAppend(&text,
+                  "# HELP laminate_http_streams_active Open event and time "
+                  "series streams of the REST gateway.\n"
+                  "# TYPE laminate_http_streams_active gauge\n"
+                  "laminate_http_streams_active ",
+                  active_streams_.load(), "\n");
+  res.set_content(text, "text/plain; version=0.0.4; charset=utf-8");
+}
+
+void RestGateway::Impl::HandleWatch(const httplib::Request& http,
+                                    httplib::Response& res,
+                                    const v1::WatchJobRequest& request) {
+  // Unknown job: a plain 404, not an event stream that ends at once.
+  {
+    v1::GetJobRequest get;
+    get.set_id(request.id());
+    get.set_omit_scene(true);
+    grpc::ClientContext context;
+    if (absl::Status s = Prepare(http, &context, /*unary=*/true); !s.ok()) {
+      return SendError(res, s);
+    }
+    CallRegistration registration(this, &context);
+    v1::Job job;
+    grpc::Status status = stub_->GetJob(&context, get, &job);
+    if (!status.ok()) return SendError(res, FromGrpc(status));
+  }
+  auto stream = std::make_shared<Stream<JobEvent>>(this, kEventQueue);
+  if (absl::Status s = Prepare(http, stream->pump().context(), false);
+      !s.ok()) {
+    return SendError(res, s);
+  }
+  auto owned_request = std::make_shared<v1::WatchJobRequest>(request);
+  stream->pump().Start([&](grpc::ClientContext* context, auto* reactor) {
+    stub_->async()->WatchJob(context, owned_request.get(), reactor);
+  });
+  res.status = 200;
+  res.set_header("Cache-Control", "no-cache");
+  res.set_header("X-Accel-Buffering", "no");
+  res.set_chunked_content_provider(
+      "text/event-stream",
+      [stream, owned_request](size_t, httplib::DataSink& sink) {
+        JobEvent event;
+        switch (stream->pump().WaitNext(kStreamPoll, &event)) {
+          case StreamPump<JobEvent>::Next::kItem: {
+            std::string frame = SseFrame(event);
+            stream->last_write = absl::Now();
+            return sink.write(frame.data(), frame.size());
+          }
+          case StreamPump<JobEvent>::Next::kTimeout: {
+            if (absl::Now() - stream->last_write < kSseKeepAlive) return true;
+            stream->last_write = absl::Now();
+            // A comment line: ignored by clients, finds dead connections.
+            static constexpr absl::string_view kKeepAlive = ": keep-alive\n\n";
+            return sink.write(kKeepAlive.data(), kKeepAlive.size());
+          }
+          case StreamPump<JobEvent>::Next::kDone: {
+            grpc::Status status = stream->pump().status();
+            if (!status.ok()) {
+              std::string frame = absl::StrCat(
+                  "event: error\ndata: ", ErrorBody(FromGrpc(status)), "\n\n");
+              sink.write(frame.data(), frame.size());
+            }
+            sink.done();
+            return true;
+          }
+        }
+        return false;
+      });
+}
+
+void RestGateway::Impl::HandleTimeSeries(
+    const httplib::Request& http, httplib::Response& res,
+    const v1::GetTimeSeriesRequest& request, SeriesFormat format) {
+  auto stream = std::make_shared<Stream<TimeSeriesChunk>>(this, kChunkQueue);
+  if (absl::Status s = Prepare(http, stream->pump().context(), false);
+      !s.ok()) {
+    return SendError(res, s);
+  }
+  auto owned_request = std::make_shared<v1::GetTimeSeriesRequest>(request);
+  stream->pump().Start([&](grpc::ClientContext* context, auto* reactor) {
+    stub_->async()->GetTimeSeries(context, owned_request.get(), reactor);
+  });
+  // The first chunk (or the error) decides the HTTP status.
+  switch (stream->pump().WaitNext(kSeriesChunkTimeout, &stream->first)) {
+    case StreamPump<TimeSeriesChunk>::Next::kItem:
+      stream->have_first = true;
+      break;
+    case StreamPump<TimeSeriesChunk>::Next::kTimeout:
+      return SendError(res, absl::DeadlineExceededError(
+                                "time series: no data from the server in time"));
+    case StreamPump<TimeSeriesChunk>::Next::kDone:
+      if (grpc::Status status = stream->pump().status(); !status.ok()) {
+        return SendError(res, FromGrpc(status));
+      }
+      break;
+  }
+  const bool csv = format == SeriesFormat::kCsv;
+  res.status = 200;
+  res.set_chunked_content_provider(
+      csv ? "text/csv; charset=utf-8" : "application/json",
+      [stream, owned_request, csv](size_t, httplib::DataSink& sink) {
+        std::string out;
+        TimeSeriesChunk next;
+        TimeSeriesChunk* chunk = nullptr;
+        bool end = false;
+        if (stream->have_first) {
+          stream->have_first = false;
+          chunk = &stream->first;
+        } else if (!stream->started) {
+          end = true;  // the stream ended without a chunk
+        } else {
+          const absl::Time deadline = absl::Now() + kSeriesChunkTimeout;
+          for (;;) {
+            auto next_kind = stream->pump().WaitNext(kStreamPoll, &next);
+            if (next_kind == StreamPump<TimeSeriesChunk>::Next::kItem) {
+              chunk = &next;
+              break;
+            }
+            if (next_kind == StreamPump<TimeSeriesChunk>::Next::kDone) {
+              // A failure after the status line: cut the response short so
+              // the client sees a truncated body, never a complete-looking one.
+              if (!stream->pump().status().ok()) return false;
+              end = true;
+              break;
+            }
+            if (absl::Now() > deadline) return false;
+            if (!sink.is_writable()) return false;
+          }
+        }
+        if (!stream->started) {
+          stream->started = true;
+          const TimeSeriesChunk* header = chunk;
+          if (header != nullptr) stream->columns = header->columns_size();
+          if (csv) {
+            if (header != nullptr) {
+              absl::StrAppend(&out, absl::StrJoin(header->columns(), ","), "\n");
+            }
+          } else {
+            std::vector<std::string> quoted;
+            if (header != nullptr) {
+              for (const std::string& c : header->columns()) {
+                quoted.push_back(JsonQuote(c));
+              }
+            }
+            absl::StrAppend(&out, "{\"columns\":[", absl::StrJoin(quoted, ","),
+                            "],\"rows\":[");
+          }
+        }
+        if (chunk != nullptr) {
+          const size_t columns = stream->columns;
+          const int values = chunk->values_size();
+          if (columns == 0 ? values != 0 : values % columns != 0) {
+            return false;  // malformed chunk: truncate
+          }
+          for (int i = 0; i < values; ++i) {
+            const bool row_start = i % columns == 0;
+            const bool row_end = (i + 1) % columns == 0;
+            if (csv) {
+              if (!row_start) out.push_back(',');
+              AppendDouble(&out, chunk->values(i), false);
+              if (row_end) out.push_back('\n');
+            } else {
+              if (row_start) {
+                out.append(stream->any_row ? ",[" : "[");
+                stream->any_row = true;
+              } else {
+                out.push_back(',');
+              }
+              AppendDouble(&out, chunk->values(i), true);
+              if (row_end) out.push_back(']');
+            }
+          }
+        }
+        if (end && !csv) out.append("]}\n");
+        if (!out.empty() && !sink.write(out.data(), out.size())) return false;
+        if (end) sink.done();
+        return true;
+      });
+}
+
+RestGateway::RestGateway(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+RestGateway::~RestGateway() { Stop(); }
+
+absl::StatusOr<std::unique_ptr<RestGateway>> RestGateway::Start(
+    std::shared_ptr<grpc::Channel> channel, const RestOptions& options) {
+  if (channel == nullptr) {
+    return absl::InvalidArgumentError("RestGateway: no channel");
+  }
+  auto impl = std::make_unique<Impl>(std::move(channel), options);
+  if (absl::Status s = impl->Start(); !s.ok()) return s;
+  return std::unique_ptr<RestGateway>(new RestGateway(std::move(impl)));
+}
+
+int RestGateway::port() const { return impl_->port(); }
+
+void RestGateway::Stop() {
+  if (impl_ != nullptr) impl_->Stop();
+}
+
+}  // namespace laminate::server

@@ -1,0 +1,43 @@
+// The REST/JSON mirror of laminate.v1.JobService: a thin in-process translator
+// (the grpc-gateway idea). Every route decodes the HTTP request into the
+// request message, calls JobService through a gRPC channel and encodes the
+// reply with the standard Protobuf JSON mapping. gRPC status codes become HTTP
+// codes only here.
+#ifndef LAMINATE_SERVER_REST_REST_GATEWAY_H_
+#define LAMINATE_SERVER_REST_REST_GATEWAY_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "grpcpp/channel.h"
+
+namespace laminate::server {
+
+struct RestOptions {
+  std::string host = "127.0.0.1";
+  int port = 8080;
+  std::function<std::string()> metrics_text;  // metrics_text returns Prometheus text for GET /metrics
+};
+
+class RestGateway {
+ public:
+  // Serves the REST mirror by calling JobService through `channel` (an in-process channel to the gRPC server).
+  static absl::StatusOr<std::unique_ptr<RestGateway>> Start(std::shared_ptr<grpc::Channel> channel, const RestOptions& options);
+  int port() const;  // the bound port (options.port 0 picks one)
+  void Stop();       // stops accepting, closes streams, joins threads
+  ~RestGateway();
+
+  RestGateway(const RestGateway&) = delete;
+  RestGateway& operator=(const RestGateway&) = delete;
+
+ private:
+  class Impl;
+  explicit RestGateway(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace laminate::server
+
+#endif  // LAMINATE_SERVER_REST_REST_GATEWAY_H_

@@ -38,7 +38,7 @@ struct Reading {
 };
 
 const Reading kReadings[] = {
-    {"example", "the scene file as it is", [](Scene&) {}},
+    {"example", "the scene file as it is (the README default: resin breaks at 1300 %, f = 2)", [](Scene&) {}},
     {"literal", "paper as written: eq. (8) f = 1, resin never fails, bonds tested when opening",
      [](Scene& s) {
        s.model.bond_break_factor = 1;

@@ -20,7 +20,7 @@ namespace laminate::convert {
 // proto/laminate/v1/scene.proto). Fields not listed have no default: 0 there
 // is a value, and validation decides whether it is allowed.
 namespace scene_defaults {
-inline constexpr double kTimeStepSafety = 0.9;
+inline constexpr double kTimeStepSafety = 0.5;
 inline constexpr double kBondBreakFactor = 1.0;
 inline constexpr double kMaxEnergyResidual = 0.05;
 inline constexpr uint32_t kSeriesRows = 1000;

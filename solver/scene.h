@@ -77,7 +77,7 @@ struct ModelOptions {
 };
 
 struct Controls {
-  double time_step_safety = 0.9;
+  double time_step_safety = 0.5;  // chosen by the ledger: see README "Stability"
   double time_step_s = 0.0;  // 0: automatic
   bool allow_unstable_step = false;
   double end_time_s = 0.0;  // 0: automatic (see simulation.cc)

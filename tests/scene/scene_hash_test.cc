@@ -16,7 +16,7 @@ using ::google::protobuf::util::MessageDifferencer;
 TEST(NormalizedSceneTest, FillsDefaults) {
   const v1::Scene n = NormalizedScene(v1::Scene());
   EXPECT_EQ(n.symmetry(), v1::FULL);
-  EXPECT_EQ(n.controls().time_step_safety(), 0.9);
+  EXPECT_EQ(n.controls().time_step_safety(), 0.5);
   EXPECT_EQ(n.controls().series_rows(), 1000u);
   EXPECT_EQ(n.controls().zener_update(), v1::BACKWARD_EULER);
   EXPECT_EQ(n.controls().perforation_quiet_time_s(), 20e-6);
@@ -37,7 +37,7 @@ TEST(NormalizedSceneTest, ExplicitDefaultsEqualOmittedFields) {
   v1::Scene explicit_defaults = omitted;
   explicit_defaults.set_symmetry(v1::FULL);
   v1::SolverControls* c = explicit_defaults.mutable_controls();
-  c->set_time_step_safety(0.9);
+  c->set_time_step_safety(0.5);
   c->set_series_rows(1000);
   c->set_zener_update(v1::BACKWARD_EULER);
   c->set_perforation_quiet_time_s(20e-6);

@@ -337,7 +337,7 @@ TEST(SceneFromProtoTest, FillsDocumentedDefaults) {
   absl::StatusOr<solver::Scene> s = SceneFromProto(scene);
   ASSERT_TRUE(s.ok()) << s.status();
   EXPECT_EQ(s->symmetry, solver::Symmetry::kFull);
-  EXPECT_EQ(s->controls.time_step_safety, 0.9);
+  EXPECT_EQ(s->controls.time_step_safety, 0.5);
   EXPECT_EQ(s->controls.time_step_s, 0);
   EXPECT_EQ(s->controls.end_time_s, 0);
   EXPECT_EQ(s->controls.series_rows, 1000);

@@ -52,6 +52,7 @@ struct Flags {
   int max_attempts = 3;
   double grace_seconds = 30;
   int watch_buffer = 1024;
+  int64_t watch_max_lag = 10000;
   bool db_sync_normal = false;
   std::string log_level = "info";
 };
@@ -99,6 +100,7 @@ int Serve(const Flags& flags, sigset_t signals) {
   job_options.lease = absl::Milliseconds(static_cast<int64_t>(flags.lease_seconds * 1000));
   job_options.max_attempts = flags.max_attempts;
   job_options.watcher_buffer = static_cast<size_t>(std::max(1, flags.watch_buffer));
+  job_options.watcher_max_lag = flags.watch_max_lag;
   job_options.solver_version = laminate::solver::SolverVersion();
   laminate::server::JobManager manager(store->get(), job_options);
   manager.Start();
@@ -208,13 +210,16 @@ int Serve(const Flags& flags, sigset_t signals) {
     spdlog::warn("event=drain_requeued status=\"{}\"", s.ToString());
   }
   if (executor) executor->Stop(absl::Seconds(3));
+  spdlog::info("event=drain_workers_stopped");
 #if defined(LAMINATE_HAVE_REST)
   (*gateway)->Stop();
 #else
   http.stop();
   http_thread.join();
 #endif
+  spdlog::info("event=drain_http_stopped");
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  spdlog::info("event=drain_grpc_stopped");
   manager.Stop();
   (*store)->Close();
   spdlog::info("event=server_stopped");
@@ -248,7 +253,10 @@ int main(int argc, char** argv) {
   app.add_option("--grace-seconds", flags.grace_seconds,
                  "on SIGTERM, how long running jobs may finish before they are queued again")
       ->capture_default_str();
-  app.add_option("--watch-buffer", flags.watch_buffer, "events buffered per watcher")
+  app.add_option("--watch-buffer", flags.watch_buffer, "live events buffered per watcher")
+      ->capture_default_str();
+  app.add_option("--watch-max-lag", flags.watch_max_lag,
+                 "a watcher further behind than this many events is told it overflowed")
       ->capture_default_str();
   app.add_flag("--db-sync-normal", flags.db_sync_normal,
                "PRAGMA synchronous=NORMAL (survives a crash, not a power loss)");

@@ -58,6 +58,7 @@ class JobRun final : public solver::Observer {
   std::condition_variable cv_;
   std::deque<v1::ProgressEvent> pending_;  // guarded by mu_
   bool finishing_ = false;                 // guarded by mu_: no more frames by heartbeat
+  bool flush_ = false;                     // guarded by mu_: the run ended, send frames now
   bool in_flight_ = false;                 // guarded by mu_
   bool stop_ = false;                      // guarded by mu_
   std::atomic<bool> cancel_{false};
@@ -155,8 +156,10 @@ void Worker::RunJob(const v1::Lease& lease) {
       const absl::Time due_renew = last_sent + lease_len / 3;
       const absl::Time due_frames = last_sent + absl::Milliseconds(100);
       const bool frames = !run.pending_.empty() && !run.finishing_;
+      // A full batch, or the run ended (flush): send at once.
+      const bool urgent = frames && (run.pending_.size() >= 1000 || run.flush_);
       const absl::Time now = absl::Now();
-      if (now < due_renew && !(frames && now >= due_frames)) {
+      if (now < due_renew && !urgent && !(frames && now >= due_frames)) {
         absl::Time wake = frames ? due_frames : due_renew;
         run.cv_.wait_until(lock, absl::ToChronoTime(wake));
         continue;
@@ -235,9 +238,14 @@ void Worker::RunJob(const v1::Lease& lease) {
     result = sim->Run(&run);
     sim.reset();
   }
-  // No more frames by heartbeat: the rest go with CompleteJob, in order.
+  // Send the frames still queued by heartbeats (batches of at most 1000, so
+  // watchers see no burst), then stop sending frames: any left (the server
+  // unreachable) go with CompleteJob, in order.
   {
     std::unique_lock<std::mutex> lock(run.mu_);
+    run.flush_ = true;
+    run.cv_.notify_all();
+    run.cv_.wait(lock, [&] { return (run.pending_.empty() && !run.in_flight_) || run.lost_; });
     run.finishing_ = true;
     run.cv_.wait(lock, [&] { return !run.in_flight_; });
   }

@@ -79,7 +79,12 @@ Watcher::Next Watcher::Poll(v1::JobEvent* event) {
     }
     if (done_) return Next::kDone;
     if (from_store_) {
-      // Catch up from the store; live events meanwhile are duplicates.
+      // Catch up from the store; live events meanwhile are duplicates. A
+      // watcher that had been live and is now too far behind is told so.
+      if (behind_ &&
+          sub_->latest_sequence() - last_seq_ > manager_->options_.watcher_max_lag) {
+        return Next::kOverflow;
+      }
       sub_->ClearOverflow();
       std::vector<v1::JobEvent> page;
       Job::State state = Job::STATE_UNSPECIFIED;
@@ -110,6 +115,7 @@ Watcher::Next Watcher::Poll(v1::JobEvent* event) {
       }
       if (last_event > last_seq_) continue;  // committed meanwhile: read again
       from_store_ = false;
+      behind_ = false;
     }
     v1::JobEvent live;
     switch (sub_->Pop(&live)) {
@@ -124,7 +130,14 @@ Watcher::Next Watcher::Poll(v1::JobEvent* event) {
       case Subscription::Next::kEmpty:
         return Next::kWait;
       case Subscription::Next::kOverflow:
-        return Next::kOverflow;
+        // A burst or a short stall: catch up from the store. Too far
+        // behind: tell the client.
+        if (sub_->latest_sequence() - last_seq_ > manager_->options_.watcher_max_lag) {
+          return Next::kOverflow;
+        }
+        from_store_ = true;
+        behind_ = true;
+        continue;
       case Subscription::Next::kClosed:
         return Next::kGone;
     }
@@ -557,7 +570,7 @@ void JobManager::DispatchLoop() {
       lock.lock();
       continue;
     }
-    if (now >= next_reap && !draining_) {
+    if (now >= next_reap) {
       lock.unlock();
       absl::Status s = ReapLapsedLeases();
       lock.lock();

@@ -40,8 +40,12 @@ struct JobManagerOptions {
   absl::Duration max_lease_wait = absl::Seconds(10);
   // How often lapsed leases are looked for.
   absl::Duration reap_interval = absl::Milliseconds(250);
-  // Events buffered per watcher before it is told it overflowed.
+  // Live events buffered per watcher. When the buffer fills, the watcher
+  // catches up from the store (memory stays bounded, publishers never wait).
   size_t watcher_buffer = 1024;
+  // A watcher whose buffer fills while it is more than this many events
+  // behind the newest one is told it overflowed (and resumes by itself).
+  int64_t watcher_max_lag = 10000;
   // The solver version the scene hashes of this server include.
   std::string solver_version;
 };
@@ -75,6 +79,9 @@ class Watcher {
   std::deque<v1::JobEvent> pending_;
   int64_t last_seq_;
   bool from_store_ = true;
+  // Catching up from the store because the live buffer filled (not the
+  // initial catch-up of a resumed watcher).
+  bool behind_ = false;
   bool done_ = false;
 };
 

@@ -1,5 +1,6 @@
 #include "server/core/progress_hub.h"
 
+#include <algorithm>
 #include <vector>
 
 namespace laminate::server {
@@ -20,6 +21,11 @@ void Subscription::ClearOverflow() {
   overflowed_ = false;
 }
 
+int64_t Subscription::latest_sequence() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return latest_seq_;
+}
+
 void Subscription::SetNotify(std::function<void()> notify) {
   std::lock_guard<std::mutex> lock(mu_);
   notify_ = std::move(notify);
@@ -30,6 +36,7 @@ void Subscription::Push(const v1::JobEvent& event) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (closed_) return;
+    latest_seq_ = std::max(latest_seq_, event.sequence());
     if (!overflowed_) {
       if (buffer_.size() >= capacity_) {
         overflowed_ = true;

@@ -29,6 +29,8 @@ class Subscription {
   Next Pop(v1::JobEvent* event);
   // Clears an overflow (the caller catches up from the store instead).
   void ClearOverflow();
+  // The highest sequence published to this subscription so far.
+  int64_t latest_sequence();
   // Called (from the publishing thread, no lock held) after each event
   // pushed and on close. Must be cheap and must not call back into the hub.
   void SetNotify(std::function<void()> notify);
@@ -43,6 +45,7 @@ class Subscription {
   std::mutex mu_;
   std::deque<v1::JobEvent> buffer_ ABSL_GUARDED_BY(mu_);
   bool overflowed_ ABSL_GUARDED_BY(mu_) = false;
+  int64_t latest_seq_ ABSL_GUARDED_BY(mu_) = 0;
   bool closed_ ABSL_GUARDED_BY(mu_) = false;
   std::function<void()> notify_ ABSL_GUARDED_BY(mu_);
 };

@@ -582,6 +582,64 @@ TEST_F(ServiceTest, KillNineOfAWorkerMidJobRetriesTheJob) {
   EXPECT_EQ(GetSeries(job.id()).values, GetSeries(again.id()).values);
 }
 
+TEST_F(ServiceTest, StalledWatcherIsToldItOverflowedAndResumes) {
+  // 20000 progress events over a few seconds: a prompt watcher keeps up, a
+  // stalled one falls more than 5000 behind.
+  StartServer(1, {"--watch-buffer", "8", "--watch-max-lag", "5000"});
+  v1::Scene scene = LongScene(25e-3);
+  scene.mutable_controls()->set_progress_interval_s(25e-3 / 20000);
+  Job job = SubmitOk(scene, true);
+
+  // A stalled watcher: a small HTTP/2 window, reads one event, then stops
+  // reading until the job has ended.
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_HTTP2_BDP_PROBE, 0);
+  args.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 8192);
+  auto slow_channel =
+      grpc::CreateCustomChannel(server_->grpc_address(), grpc::InsecureChannelCredentials(), args);
+  auto slow_stub = v1::JobService::NewStub(slow_channel);
+  v1::WatchJobRequest req;
+  req.set_id(job.id());
+  grpc::ClientContext slow_ctx;
+  auto slow = slow_stub->WatchJob(&slow_ctx, req);
+  v1::JobEvent e;
+  ASSERT_TRUE(slow->Read(&e));
+  std::vector<v1::JobEvent> before = {e};
+
+  // Meanwhile a prompt watcher sees every event, in order, no overflow.
+  grpc::Status ws;
+  std::vector<v1::JobEvent> prompt = Watch(job.id(), 0, -1, &ws);
+  ASSERT_TRUE(ws.ok()) << ws.error_message();
+  ExpectGapless(prompt, 1);
+  for (const auto& p : prompt) ASSERT_TRUE(p.overflow().empty());
+  ASSERT_GT(prompt.size(), 15000u);
+  Job done = WaitFinal(job.id());
+  ASSERT_EQ(done.state(), Job::SUCCEEDED) << done.error();
+
+  // The stalled one, read again, is told it overflowed, then the stream ends.
+  std::string overflow;
+  int64_t overflow_seq = -1;
+  while (slow->Read(&e)) {
+    if (!e.overflow().empty()) {
+      overflow = e.overflow();
+      overflow_seq = e.sequence();
+      continue;
+    }
+    ASSERT_TRUE(overflow.empty()) << "event after the overflow notice";
+    before.push_back(e);
+  }
+  EXPECT_TRUE(slow->Finish().ok());
+  ASSERT_FALSE(overflow.empty()) << "no overflow; read " << before.size() << " events";
+  ExpectGapless(before, 1);
+  EXPECT_EQ(overflow_seq, before.back().sequence());
+  EXPECT_LT(before.size(), prompt.size());
+  // It resumes from the sequence it was told, and gets exactly the rest.
+  std::vector<v1::JobEvent> rest = Watch(job.id(), overflow_seq, -1, &ws);
+  ASSERT_TRUE(ws.ok());
+  ASSERT_EQ(before.size() + rest.size(), prompt.size());
+  ExpectGapless(rest, overflow_seq + 1);
+}
+
 // The worker protocol's fencing, driven by hand (no worker processes): a
 // lease that lapsed cannot report over the next attempt.
 TEST_F(ServiceTest, StaleWorkerReportsAreRefused) {

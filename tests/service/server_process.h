@@ -33,6 +33,10 @@ class ServerProcess {
   int http_port_ = 0;
 };
 
+// GET http://127.0.0.1:port/path; the whole response (status line, headers,
+// body), empty on a connection error.
+std::string HttpGet(int port, const std::string& path);
+
 // "ok" or what PRAGMA integrity_check says.
 std::string IntegrityCheck(const std::string& db_path);
 

@@ -88,6 +88,9 @@ class ServiceTest : public ::testing::Test {
   void SetUp() override { db_ = dir_.path() + "/laminate.db"; }
 
   void TearDown() override {
+    jobs_.reset();
+    workers_.reset();
+    channel_.reset();
     if (server_) server_->Terminate();
     server_.reset();
     EXPECT_EQ(IntegrityCheck(db_), "ok");
@@ -798,6 +801,18 @@ TEST_F(ServiceTest, HealthServiceAndMetrics) {
   std::string bytes;
   for (auto& s : slices) bytes += std::string(reinterpret_cast<const char*>(s.begin()), s.size());
   EXPECT_EQ(bytes, std::string("\x08\x01", 2));
+
+  // Prometheus text on the HTTP port.
+  Job job = SubmitOk(SmallScene(321), true);
+  WaitFinal(job.id());
+  std::string metrics = HttpGet(server_->http_port(), "/metrics");
+  EXPECT_TRUE(absl::StrContains(metrics, " 200 ")) << metrics.substr(0, 200);
+  for (const char* name :
+       {"laminate_queue_depth 0", "laminate_jobs{state=\"SUCCEEDED\"} 1", "laminate_workers 1",
+        "laminate_local_workers 1", "laminate_job_run_seconds_count 1",
+        "laminate_store_write_seconds_bucket", "laminate_jobs_submitted_total 1"}) {
+    EXPECT_TRUE(absl::StrContains(metrics, name)) << name << "\n" << metrics;
+  }
 }
 
 }  // namespace

@@ -45,7 +45,6 @@ TEST(TimeStepTest, PublishedStableAndChosenStep) {
   EXPECT_NEAR(c->stable_s, std::sqrt(m / k), 1e-6 * c->stable_s);
   EXPECT_NEAR(c->stable_s, 62.8e-9, 0.1e-9);
   EXPECT_DOUBLE_EQ(c->chosen_s, s.controls.time_step_safety * c->stable_s);
-  EXPECT_NEAR(c->chosen_s, 0.9 * 62.8e-9, 0.1e-9);
   std::printf("[time_step] published: stable %.4g s, chosen %.4g s (safety %.2f)\n", c->stable_s,
               c->chosen_s, s.controls.time_step_safety);
 
@@ -165,8 +164,9 @@ double ChainGrowth(double factor, bool tension_only, int steps) {
 // the limit of the LINEAR network. Tension-only elements at zero pretension
 // switch between slack (0) and taut (k) every few steps when the high modes
 // are excited, and central differences on that switched system create
-// energy well below the linear limit: at the default 0.9 x the in-plane noise
-// on an unstressed sheet grows by many orders of magnitude. The independent
+// energy well below the linear limit: at 0.9 x (the default when this was
+// written) the in-plane noise on an unstressed sheet grows by ~1e300 x; at
+// 0.5 x the kinetic energy stays bounded but the ledger is off by ~70 %. The independent
 // 1-D chain above shows the same (linear springs stay bounded; tension-only
 // ones grow), so it is the step choice, not an assembly bug. It matters after
 // fibre failure and debonding, where recoiling fibres go slack: see

@@ -1,0 +1,99 @@
+// Determinism: the published scene (150 m/s, 150 us: fibres fail and bonds
+// break) gives bit-identical summaries, series and snapshots with 1, 2 and 3
+// threads, and from run to run. Cost: 4 quarter runs of 150 us, ~4 s.
+#include <cstdio>
+#include <cstring>
+
+#include "gtest/gtest.h"
+#include "tests/solver/scenes.h"
+
+namespace laminate::solver {
+namespace {
+
+using testing::PublishedScene;
+
+bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+}
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+void ExpectSameSummary(const Summary& a, const Summary& b, const std::string& what) {
+  EXPECT_EQ(a.outcome, b.outcome) << what;
+  EXPECT_EQ(a.stop_reason, b.stop_reason) << what;
+  const double fa[] = {a.impact_velocity_m_s, a.residual_velocity_m_s, a.energy_absorbed_j,
+                       a.first_failure_time_s, a.deflection_at_first_failure_m, a.first_failure_x_m,
+                       a.first_failure_y_m, a.delaminated_area_m2, a.failed_elements, a.time_step_s,
+                       a.stable_time_step_s, a.end_time_s, a.energy_residual, a.max_energy_residual,
+                       a.max_deflection_m, a.ledger.initial_kinetic_j, a.ledger.external_work_j,
+                       a.ledger.projectile_kinetic_j, a.ledger.target_kinetic_j,
+                       a.ledger.elastic_stored_j, a.ledger.viscous_dissipated_j,
+                       a.ledger.failure_released_j, a.ledger.bond_merge_lost_j,
+                       a.ledger.sphere_contact_lost_j, a.ledger.ply_contact_lost_j, a.ledger.residual_j};
+  const double fb[] = {b.impact_velocity_m_s, b.residual_velocity_m_s, b.energy_absorbed_j,
+                       b.first_failure_time_s, b.deflection_at_first_failure_m, b.first_failure_x_m,
+                       b.first_failure_y_m, b.delaminated_area_m2, b.failed_elements, b.time_step_s,
+                       b.stable_time_step_s, b.end_time_s, b.energy_residual, b.max_energy_residual,
+                       b.max_deflection_m, b.ledger.initial_kinetic_j, b.ledger.external_work_j,
+                       b.ledger.projectile_kinetic_j, b.ledger.target_kinetic_j,
+                       b.ledger.elastic_stored_j, b.ledger.viscous_dissipated_j,
+                       b.ledger.failure_released_j, b.ledger.bond_merge_lost_j,
+                       b.ledger.sphere_contact_lost_j, b.ledger.ply_contact_lost_j, b.ledger.residual_j};
+  static_assert(sizeof fa == sizeof fb);
+  for (size_t i = 0; i < sizeof fa / sizeof fa[0]; ++i)
+    EXPECT_TRUE(SameBits(fa[i], fb[i])) << what << ": summary field #" << i << " " << fa[i] << " vs " << fb[i];
+  EXPECT_EQ(a.steps, b.steps) << what;
+  EXPECT_EQ(a.nodes, b.nodes) << what;
+  EXPECT_EQ(a.elements, b.elements) << what;
+  EXPECT_EQ(a.modules, b.modules) << what;
+}
+
+void ExpectSameResult(const RunResult& a, const RunResult& b, const std::string& what) {
+  ExpectSameSummary(a.summary, b.summary, what);
+  EXPECT_EQ(a.series.columns, b.series.columns) << what;
+  EXPECT_TRUE(SameBits(a.series.values, b.series.values)) << what << ": series values differ";
+  ASSERT_EQ(a.snapshots.size(), b.snapshots.size()) << what;
+  for (size_t s = 0; s < a.snapshots.size(); ++s) {
+    const Snapshot &sa = a.snapshots[s], &sb = b.snapshots[s];
+    EXPECT_TRUE(SameBits(sa.time_s, sb.time_s)) << what;
+    ASSERT_EQ(sa.plies.size(), sb.plies.size()) << what;
+    for (size_t k = 0; k < sa.plies.size(); ++k) {
+      const PlySnapshot &pa = sa.plies[k], &pb = sb.plies[k];
+      EXPECT_EQ(pa.nx, pb.nx);
+      EXPECT_EQ(pa.ny, pb.ny);
+      EXPECT_TRUE(SameBits(pa.x_m, pb.x_m)) << what << " snapshot " << s << " ply " << k << " x";
+      EXPECT_TRUE(SameBits(pa.y_m, pb.y_m)) << what << " snapshot " << s << " ply " << k << " y";
+      EXPECT_TRUE(SameBits(pa.ux_m, pb.ux_m)) << what << " snapshot " << s << " ply " << k << " ux";
+      EXPECT_TRUE(SameBits(pa.uy_m, pb.uy_m)) << what << " snapshot " << s << " ply " << k << " uy";
+      EXPECT_TRUE(SameBits(pa.uz_m, pb.uz_m)) << what << " snapshot " << s << " ply " << k << " uz";
+      EXPECT_EQ(pa.bonded, pb.bonded) << what << " snapshot " << s << " ply " << k << " bonds";
+    }
+  }
+}
+
+TEST(DeterminismTest, ThreadsAndRepeatsAreBitIdentical) {
+  Scene s = PublishedScene(150.0);
+  s.controls.end_time_s = 150e-6;
+  s.controls.snapshot_times_s = {50e-6, 100e-6};
+  auto run = [&](int threads) {
+    SimulationOptions o;
+    o.threads = threads;
+    return testing::RunScene(s, o);
+  };
+  const RunResult one = run(1);
+  // The run exercises what it should: failures and debonding.
+  EXPECT_GT(one.summary.failed_elements, 0) << one.summary.stop_reason;
+  EXPECT_GT(one.summary.delaminated_area_m2, 0);
+  ASSERT_EQ(one.snapshots.size(), 2u);
+  std::printf("[determinism] 150 m/s, 150 us: %s, failed %.0f, delaminated %.4g m2, %zu rows, wall %.2f s\n",
+              OutcomeName(one.summary.outcome), one.summary.failed_elements,
+              one.summary.delaminated_area_m2, one.series.rows(), one.summary.wall_time_s);
+  ExpectSameResult(one, run(1), "repeat, 1 thread");
+  for (int threads : {2, 3}) {
+    const RunResult r = run(threads);
+    EXPECT_EQ(r.summary.threads, threads);
+    ExpectSameResult(one, r, std::to_string(threads) + " threads vs 1");
+  }
+}
+
+}  // namespace
+}  // namespace laminate::solver

@@ -1,0 +1,85 @@
+// Outcomes that must hold whatever the reading of the model: far below the
+// ballistic limit the sphere is stopped and gives all its energy to the
+// target; well above it, it perforates with 0 < residual < impact velocity;
+// the residual velocity rises with the impact velocity; no run that is not
+// UNSTABLE has non-finite numbers. Default controls (a user's run).
+// Cost: 5 quarter runs, ~12 s.
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "gtest/gtest.h"
+#include "tests/solver/scenes.h"
+
+namespace laminate::solver {
+namespace {
+
+using testing::PublishedScene;
+using testing::RunScene;
+
+const RunResult& PublishedRun(double v) {
+  static std::map<double, RunResult> cache;  // each velocity once per binary
+  auto it = cache.find(v);
+  if (it == cache.end()) {
+    it = cache.emplace(v, RunScene(PublishedScene(v))).first;
+    const Summary& s = it->second.summary;
+    std::printf("[outcome] %g m/s: %s (%s), residual %.4g m/s, absorbed %.4g J of %.4g J, "
+                "max residual %.3g, wall %.2f s\n",
+                v, OutcomeName(s.outcome), s.stop_reason.c_str(), s.residual_velocity_m_s,
+                s.energy_absorbed_j, 0.5 * 3.5e-3 * v * v, s.max_energy_residual, s.wall_time_s);
+  }
+  return it->second;
+}
+
+void ExpectFinite(const RunResult& r, double v) {
+  if (r.summary.outcome == Outcome::kUnstable) return;
+  const Summary& s = r.summary;
+  for (double x : {s.residual_velocity_m_s, s.energy_absorbed_j, s.energy_residual,
+                   s.max_energy_residual, s.max_deflection_m, s.delaminated_area_m2,
+                   s.failed_elements, s.ledger.residual_j, s.ledger.target_kinetic_j,
+                   s.ledger.elastic_stored_j})
+    EXPECT_TRUE(std::isfinite(x)) << v << " m/s";
+  for (double x : r.series.values) ASSERT_TRUE(std::isfinite(x)) << v << " m/s: series";
+}
+
+TEST(OutcomeTest, FarBelowBallisticLimitDefeated) {
+  const RunResult& r = PublishedRun(30.0);
+  const Summary& s = r.summary;
+  EXPECT_EQ(s.outcome, Outcome::kDefeated) << s.stop_reason;
+  EXPECT_EQ(s.residual_velocity_m_s, 0.0);
+  const double e_imp = 0.5 * 3.5e-3 * 30.0 * 30.0;
+  // Stopped where its velocity changes sign: all (to one step's change).
+  EXPECT_NEAR(s.energy_absorbed_j, e_imp, 1e-3 * e_imp);
+  EXPECT_EQ(s.failed_elements, 0);
+  EXPECT_GT(s.max_deflection_m, 0.0);
+  ExpectFinite(r, 30.0);
+}
+
+TEST(OutcomeTest, WellAboveBallisticLimitPerforated) {
+  const RunResult& r = PublishedRun(400.0);
+  const Summary& s = r.summary;
+  EXPECT_EQ(s.outcome, Outcome::kPerforated) << s.stop_reason;
+  EXPECT_GT(s.residual_velocity_m_s, 0.0);
+  EXPECT_LT(s.residual_velocity_m_s, 400.0);
+  EXPECT_GT(s.failed_elements, 0);
+  ExpectFinite(r, 400.0);
+}
+
+TEST(OutcomeTest, ResidualRisesWithImpactVelocity) {
+  double last = -1;
+  for (double v : {250.0, 300.0, 400.0}) {
+    const RunResult& r = PublishedRun(v);
+    const Summary& s = r.summary;
+    EXPECT_NE(s.outcome, Outcome::kUnstable) << v << " m/s: " << s.stop_reason;
+    EXPECT_GT(s.residual_velocity_m_s, last) << v << " m/s";
+    EXPECT_LT(s.residual_velocity_m_s, v);
+    // Energy absorbed positive and below the impact energy.
+    EXPECT_GT(s.energy_absorbed_j, 0.0);
+    EXPECT_LT(s.energy_absorbed_j, 0.5 * 3.5e-3 * v * v);
+    ExpectFinite(r, v);
+    last = s.residual_velocity_m_s;
+  }
+}
+
+}  // namespace
+}  // namespace laminate::solver

@@ -295,6 +295,15 @@ absl::Status RestGateway::Impl::Start() {
     port_ = options_.port;
   }
   thread_ = std::thread([this] { http_.listen_after_bind(); });
+  // httplib's stop() is a no-op until the accept loop runs: wait for it, or
+  // a Stop() right after Start() would leave the loop running forever.
+  const absl::Time deadline = absl::Now() + absl::Seconds(10);
+  while (!http_.is_running()) {
+    if (absl::Now() > deadline) {
+      return absl::InternalError("REST gateway: accept loop did not start");
+    }
+    absl::SleepFor(absl::Milliseconds(1));
+  }
   return absl::OkStatus();
 }
 

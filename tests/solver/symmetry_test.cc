@@ -78,8 +78,8 @@ TEST(SymmetryTest, QuarterHalfFullAgree) {
   for (int k = 1; k < 3; ++k) EXPECT_EQ(r[k].summary.outcome, r[0].summary.outcome) << names[k];
   EXPECT_LE(spread, 0.005);
   // KNOWN FAILURE today: the models part company within the first microsecond
-  // (up to 3e-6 relative before the first failure, 1.5 % in residual
-  // velocity); FullModelMirrorTest below shows the full model is not mirror
+  // (4.7e-4 relative in velocity before the first failure at 300 m/s, 1.5 %
+  // in residual velocity at 100 us); FullModelMirrorTest below shows the full model is not mirror
   // symmetric itself once bonds break (inter-ply contact).
   // The impact actually slowed the sphere (a meaningful residual).
   EXPECT_LT(vmax, v);

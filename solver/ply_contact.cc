@@ -66,6 +66,8 @@ void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface&
         if (ii < 0 || jj < 0 || ii >= up.nx || jj >= up.ny) continue;
         const int q = jj * up.nx + ii;
         up.prev_vx[q] = up.vx[q], up.prev_vy[q] = up.vy[q], up.prev_vz[q] = up.vz[q];
+        // A bonded P moves with its partner in the distal ply.
+        lo.prev_vx[q] = lo.vx[q], lo.prev_vy[q] = lo.vy[q], lo.prev_vz[q] = lo.vz[q];
       }
     }
   }
@@ -134,9 +136,17 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
         const double os_prev = Dot(Sub(o_prev, p_prev), nrm);
         const double depth = os - std::max(0.0, os_prev);
         if (depth <= 0.0) break;
-        const double h = 0.5 * depth;
-        corrections_.push_back({bi.upper, p, h * nrm.x, h * nrm.y, h * nrm.z});
-        corrections_.push_back({bi.upper + 1, o, -h * nrm.x, -h * nrm.y, -h * nrm.z});
+        // Split by mass so that momentum is kept: OS/2 each for the equal
+        // masses of the paper. A P still bonded to its own distal partner
+        // moves with it (a pair of twice the mass), so both are pushed; pushing
+        // P alone would be half undone by the next merge.
+        const bool pair = bi.has_bonds && bi.bonded[p];
+        const double mp = up.mass[p] + (pair ? lo.mass[p] : 0.0);
+        const double mo = lo.mass[o];
+        const double hp = depth * mo / (mp + mo), ho = depth * mp / (mp + mo);
+        corrections_.push_back({bi.upper, p, hp * nrm.x, hp * nrm.y, hp * nrm.z});
+        if (pair) corrections_.push_back({bi.upper + 1, p, hp * nrm.x, hp * nrm.y, hp * nrm.z});
+        corrections_.push_back({bi.upper + 1, o, -ho * nrm.x, -ho * nrm.y, -ho * nrm.z});
       }
       break;  // the face O lies over
     }

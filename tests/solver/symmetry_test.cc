@@ -102,15 +102,19 @@ void MirrorDifference(const PlySnapshot& p, double* dx, double* dy) {
 
 // The FULL model must itself be mirror symmetric about x = 0 and y = 0 (the
 // scene is). Localises the disagreement above. Cost ~0.6 s per case (5 us).
-//  - one ply, or two plies with unbreakable bonds: symmetric to 1e-14;
+//  - one ply, or two plies with unbreakable bonds: symmetric to 1e-13;
 //  - KNOWN FAILURE: the published two plies, whose bonds break at once
-//    (delta_debond = 1.1 um at this step) and hand the pairs to the inter-ply
-//    contact (solver/ply_contact.cc): asymmetric from the first microsecond.
-//    Suspects: the first face with alpha, beta >= 0 wins ("break"), so a
-//    node O lying on a grid line through P (alpha or beta = 0: every node of
-//    the axes) gets the normal of whichever face comes first in the fixed
-//    order +x, +y, -x, -y; and the nearest-node walk breaks distance ties by
-//    the same order. Mirror images of a node pick non-mirrored faces.
+//    (delta_debond = sigma_D (L dt)^2 / m = 1.1 um at 0.5 x the limit): at
+//    step 26 exactly ONE of the four equivalent diagonal bonds, at (-1,-1)
+//    elements from the centre, breaks, and from there the field is
+//    asymmetric (0.3-0.6 % of max uz at 1 us, up to 9 % at 5 us);
+//  - KNOWN FAILURE: contact-only plies (coincident, all debonded): at step
+//    12 ply_contact.cc pushes nodes (+-1,-1) by 3e-14 m and (+-1,+1) by
+//    1.1e-14 m: the contact test OS > 0 on two coincident sheets is decided
+//    by round-off; the y-asymmetry grows to 1e-3 of max uz by 5 us.
+// Seed: FullModelCoordinatesAreMirrorExact below (the reference grid itself
+// is not mirror exact). Amplifiers: the thresholds (debond at 1.1 um, OS > 0
+// for coincident plies) turn ulp differences into different events.
 struct MirrorCase {
   const char* name;
   bool single_ply, unbreakable, contact_only;
@@ -150,6 +154,33 @@ INSTANTIATE_TEST_SUITE_P(
                       MirrorCase{"published", false, false, false},
                       MirrorCase{"contact_only", false, false, true}),
     [](const ::testing::TestParamInfo<MirrorCase>& i) { return std::string(i.param.name); });
+
+// The reference grid of a FULL model must be exactly mirror symmetric, or
+// no threshold in the model can be. KNOWN FAILURE: builder.cc places node i
+// at x_origin + i L with x_origin = -ex L / 2, and in floating point
+// -0.055 + i 1e-3 != -(-0.055 + (110 - i) 1e-3) for 60 of the 111 columns
+// (90 of 121 rows in y), by one ulp. (i - ex/2) * L would be exact.
+// Cost: one step of the full model.
+TEST(SymmetryTest, FullModelCoordinatesAreMirrorExact) {
+  Scene s = PublishedScene(300.0, Symmetry::kFull);
+  auto e = EstimateScene(s);
+  ASSERT_TRUE(e.ok());
+  s.controls.end_time_s = 2 * e->time_step_s;
+  s.controls.snapshot_times_s = {0.5 * e->time_step_s};
+  const RunResult r = RunScene(s);
+  ASSERT_EQ(r.snapshots.size(), 1u);
+  const PlySnapshot& p = r.snapshots[0].plies[0];
+  int bad_x = 0, bad_y = 0;
+  for (int i = 0; i < p.nx; ++i)
+    if (p.x_m[i] != -p.x_m[p.nx - 1 - i]) ++bad_x;
+  for (int j = 0; j < p.ny; ++j)
+    if (p.y_m[j * p.nx] != -p.y_m[(p.ny - 1 - j) * p.nx]) ++bad_y;
+  std::printf("[symmetry] full model reference grid: %d of %d columns and %d of %d rows are not "
+              "exact mirror images\n",
+              bad_x, p.nx, bad_y, p.ny);
+  EXPECT_EQ(bad_x, 0) << "x(i) != -x(nx-1-i) in the FULL model's reference grid (builder.cc)";
+  EXPECT_EQ(bad_y, 0) << "y(j) != -y(ny-1-j) in the FULL model's reference grid (builder.cc)";
+}
 
 }  // namespace
 }  // namespace laminate::solver

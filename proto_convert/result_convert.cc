@@ -44,6 +44,7 @@ v1::EnergyLedger LedgerToProto(const solver::EnergyLedger& l) {
   p.set_target_kinetic_j(l.target_kinetic_j);
   p.set_elastic_stored_j(l.elastic_stored_j);
   p.set_viscous_dissipated_j(l.viscous_dissipated_j);
+  p.set_artificial_viscous_j(l.artificial_viscous_j);
   p.set_failure_released_j(l.failure_released_j);
   p.set_bond_merge_lost_j(l.bond_merge_lost_j);
   p.set_sphere_contact_lost_j(l.sphere_contact_lost_j);
@@ -60,6 +61,7 @@ solver::EnergyLedger LedgerFromProto(const v1::EnergyLedger& p) {
   l.target_kinetic_j = p.target_kinetic_j();
   l.elastic_stored_j = p.elastic_stored_j();
   l.viscous_dissipated_j = p.viscous_dissipated_j();
+  l.artificial_viscous_j = p.artificial_viscous_j();
   l.failure_released_j = p.failure_released_j();
   l.bond_merge_lost_j = p.bond_merge_lost_j();
   l.sphere_contact_lost_j = p.sphere_contact_lost_j();

@@ -122,6 +122,9 @@ void FillDefaults(v1::Scene* scene) {
   if (c->settle_tolerance_m_s() == 0) {
     c->set_settle_tolerance_m_s(scene_defaults::kSettleToleranceMS);
   }
+  if (!c->has_artificial_viscosity()) {
+    c->set_artificial_viscosity(scene_defaults::kArtificialViscosity);
+  }
   if (c->max_energy_residual() == 0) {
     c->set_max_energy_residual(scene_defaults::kMaxEnergyResidual);
   }
@@ -362,6 +365,10 @@ void ValidateFields(const v1::Scene& s, const solver::SceneLimits& limits,
   e->Positive("controls.settle_window_s", c.settle_window_s());
   e->Positive("controls.settle_tolerance_m_s", c.settle_tolerance_m_s());
   e->Positive("controls.max_energy_residual", c.max_energy_residual());
+  if (e->NonNegative("controls.artificial_viscosity", c.artificial_viscosity()) &&
+      c.artificial_viscosity() > 1.0) {
+    e->Add("controls.artificial_viscosity", "must be <= 1 (a fraction of rho c L)");
+  }
   e->NonNegative("controls.progress_interval_s", c.progress_interval_s());
 
   // Model options.
@@ -514,6 +521,7 @@ solver::Scene Build(const v1::Scene& s) {
   out.controls.settle_window_s = c.settle_window_s();
   out.controls.settle_tolerance_m_s = c.settle_tolerance_m_s();
   out.controls.max_energy_residual = c.max_energy_residual();
+  out.controls.artificial_viscosity = c.artificial_viscosity();
   out.controls.progress_interval_s = c.progress_interval_s();
   out.model.bond_break_factor = s.model().bond_break_factor();
   out.model.bond_break_both_directions = s.model().bond_break_both_directions();

@@ -23,6 +23,7 @@ namespace scene_defaults {
 inline constexpr double kTimeStepSafety = 0.5;
 inline constexpr double kBondBreakFactor = 1.0;
 inline constexpr double kMaxEnergyResidual = 0.05;
+inline constexpr double kArtificialViscosity = 0.06;
 inline constexpr uint32_t kSeriesRows = 1000;
 inline constexpr double kPerforationQuietTimeS = 20e-6;
 inline constexpr double kSettleWindowS = 50e-6;

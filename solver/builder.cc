@@ -33,6 +33,13 @@ void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, doubl
     s.eps2.assign(s.count(), 0.0);
     if (s.exponential) s.eps_old.assign(s.count(), 0.0);
   }
+  // Artificial viscosity q rho c L on fibre (yarn) elements only; resin is
+  // 1e4 times softer and does not ring.
+  if (is_fibre && scene.controls.artificial_viscosity > 0) {
+    s.viscosity_pa_s = scene.controls.artificial_viscosity *
+                       std::sqrt(s.modulus_pa * mat.density_kg_m3) * s.rest_length_m;
+    if (s.eps_old.empty()) s.eps_old.assign(s.count(), 0.0);
+  }
   s.can_fail = mat.strength_pa > 0;
   s.strength_pa = mat.strength_pa;
   if (s.can_fail && mat.strength_weibull_modulus > 0) {
@@ -47,6 +54,7 @@ void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, doubl
     }
   }
   s.rows.dissipated_j.assign(s.nj, 0.0);
+  s.rows.artificial_j.assign(s.nj, 0.0);
   s.rows.released_j.assign(s.nj, 0.0);
   s.rows.released_new_j.assign(s.nj, 0.0);
   s.rows.failed_weight.assign(s.nj, 0.0);

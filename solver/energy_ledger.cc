@@ -13,6 +13,7 @@ ForceTotals SumForceTallies(const std::vector<PlyState>& plies) {
     for (const ElementSet* s : {&p.ex, &p.ey}) {
       for (double v : s->rows.stored_j) f.elastic_j += v;
       for (double v : s->rows.dissipated_j) f.viscous_j += v;
+      for (double v : s->rows.artificial_j) f.artificial_j += v;
       // An element failing at this step still applied its force and is in
       // the stored energy of this step: it counts as released from the next.
       for (int j = 0; j < s->nj; ++j) f.released_j += s->rows.released_j[j] - s->rows.released_new_j[j];
@@ -68,7 +69,7 @@ double MergeLost(const std::vector<BondedInterface>& interfaces) {
 void LedgerRow::Close() {
   residual_j = initial_j + external_j -
                (projectile_kinetic_j + target_kinetic_j + elastic_j + viscous_j + released_j +
-                merge_j + sphere_j + ply_contact_j);
+                merge_j + sphere_j + ply_contact_j + artificial_j);
 }
 
 double LedgerRow::RelativeResidual() const {
@@ -84,6 +85,7 @@ const char* LedgerRow::FirstNonFinite() const {
   if (!std::isfinite(merge_j)) return "bond merge loss";
   if (!std::isfinite(sphere_j)) return "sphere contact loss";
   if (!std::isfinite(ply_contact_j)) return "ply contact loss";
+  if (!std::isfinite(artificial_j)) return "artificial viscosity work";
   if (!std::isfinite(residual_j)) return "energy residual";
   return "";
 }
@@ -102,6 +104,7 @@ EnergyLedger LedgerRow::ToLedger(double k) const {
   l.bond_merge_lost_j = k * merge_j;
   l.sphere_contact_lost_j = k * sphere_j;
   l.ply_contact_lost_j = k * ply_contact_j;
+  l.artificial_viscous_j = k * artificial_j;
   l.residual_j = k * residual_j;
   return l;
 }
@@ -128,6 +131,7 @@ LedgerRow LedgerSampler::Finish() {
   LedgerRow r = row_;
   r.elastic_j = 0.5 * (at_begin_.elastic_j + latest_.elastic_j);
   r.viscous_j = 0.5 * (at_begin_.viscous_j + latest_.viscous_j);
+  r.artificial_j = 0.5 * (at_begin_.artificial_j + latest_.artificial_j);
   r.released_j = 0.5 * (at_begin_.released_j + latest_.released_j);
   r.Close();
   return r;
@@ -145,6 +149,7 @@ LedgerRow LedgerSampler::Direct(const std::vector<PlyState>& plies,
   const ForceTotals f = SumForceTallies(plies);
   r.elastic_j = StoredEnergyNow(plies);
   r.viscous_j = f.viscous_j;
+  r.artificial_j = f.artificial_j;
   r.released_j = f.released_j;
   r.merge_j = MergeLost(interfaces);
   r.sphere_j = losses.sphere_j;

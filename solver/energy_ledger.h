@@ -30,7 +30,7 @@ struct LossTotals {
 
 // Sums that the element pass leaves in the row tallies.
 struct ForceTotals {
-  double elastic_j = 0, viscous_j = 0, released_j = 0;
+  double elastic_j = 0, viscous_j = 0, released_j = 0, artificial_j = 0;
 };
 ForceTotals SumForceTallies(const std::vector<PlyState>& plies);
 // Stored energy evaluated directly from the current positions and states.
@@ -43,6 +43,7 @@ struct LedgerRow {
   double projectile_kinetic_j = 0, target_kinetic_j = 0;
   double elastic_j = 0, viscous_j = 0, released_j = 0;
   double merge_j = 0, sphere_j = 0, ply_contact_j = 0;
+  double artificial_j = 0;
   double residual_j = 0;
 
   void Close();  // computes residual_j

@@ -39,7 +39,7 @@ inline double EnergyDensity(const ElementSet& s, double eps, double e2) {
 // One copy of each kernel (noinline): the same row computed on any thread, in
 // the pre-pass or the main pass, runs the same instructions, so the per-row
 // sums have the same bits whatever the thread count.
-template <Kind kKind, bool kFail, bool kScatter, bool kEnergy>
+template <Kind kKind, bool kFail, bool kScatter, bool kEnergy, bool kViscous>
 __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int n,
                                           const ElementEnds& p, double dt, double* __restrict fx,
                                           double* __restrict fy, double* __restrict fz) {
@@ -50,7 +50,9 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
   const double uniform_strength = set.strength_pa;
   double* __restrict factor = set.factor.data() + e0;
   double* __restrict eps2 = kKind == Kind::kElastic ? nullptr : set.eps2.data() + e0;
-  double* __restrict eps_old = kKind == Kind::kZenerExp ? set.eps_old.data() + e0 : nullptr;
+  double* __restrict eps_old = set.eps_old.empty() ? nullptr : set.eps_old.data() + e0;
+  // Linear artificial viscosity (see ElementSet::viscosity_pa_s).
+  const double visc_over_dt = set.viscosity_pa_s / dt;
   const double* __restrict strength = kScatter ? set.strength.data() + e0 : nullptr;
   const double* __restrict ax = p.ax;
   const double* __restrict ay = p.ay;
@@ -59,9 +61,9 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
   const double* __restrict by = p.by;
   const double* __restrict bz = p.bz;
 
-  double dissipated = 0.0, stored = 0.0;
+  double dissipated = 0.0, stored = 0.0, artificial = 0.0;
   int over = 0;
-#pragma omp simd reduction(+ : dissipated, stored) reduction(| : over)
+#pragma omp simd reduction(+ : dissipated, stored, artificial) reduction(| : over)
   for (int k = 0; k < n; ++k) {
     const double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
     const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -71,7 +73,14 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
     double e2_old = 0.0, e_prev = 0.0;
     if constexpr (kKind != Kind::kElastic) e2_old = eps2[k];
     if constexpr (kKind == Kind::kZenerExp) e_prev = eps_old[k];
-    const double sigma = Stress<kKind>(set, eps, e2_old, e_prev, &e2_new);
+    double sigma = Stress<kKind>(set, eps, e2_old, e_prev, &e2_new);
+    if constexpr (kViscous) {
+      const double de = eps - eps_old[k];
+      const double q = sigma > 0.0 ? visc_over_dt * de : 0.0;  // taut elements only
+      artificial += volume * f * q * de;
+      sigma += q;
+      if constexpr (kKind != Kind::kZenerExp) eps_old[k] = eps;
+    }
     if constexpr (kKind != Kind::kElastic) {
       // Dashpot work mu2 (d eps2/dt)^2 dt per unit volume (>= 0).
       const double de2 = e2_new - e2_old;
@@ -92,6 +101,7 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
     }
   }
   set.rows.dissipated_j[row] += dissipated;
+  if constexpr (kViscous) set.rows.artificial_j[row] += artificial;
   if constexpr (kEnergy) set.rows.stored_j[row] = stored;
 
   if constexpr (kFail) {
@@ -117,18 +127,24 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
   }
 }
 
-template <Kind kKind, bool kEnergy>
+template <Kind kKind, bool kEnergy, bool kViscous>
 ElementRowFn SelectFailure(const ElementSet& s) {
-  if (!s.can_fail) return &ElementRow<kKind, false, false, kEnergy>;
-  if (!s.strength.empty()) return &ElementRow<kKind, true, true, kEnergy>;
-  return &ElementRow<kKind, true, false, kEnergy>;
+  if (!s.can_fail) return &ElementRow<kKind, false, false, kEnergy, kViscous>;
+  if (!s.strength.empty()) return &ElementRow<kKind, true, true, kEnergy, kViscous>;
+  return &ElementRow<kKind, true, false, kEnergy, kViscous>;
+}
+
+template <Kind kKind, bool kEnergy>
+ElementRowFn SelectViscosity(const ElementSet& s) {
+  return s.viscosity_pa_s > 0 ? SelectFailure<kKind, kEnergy, true>(s)
+                              : SelectFailure<kKind, kEnergy, false>(s);
 }
 
 template <bool kEnergy>
 ElementRowFn SelectKind(const ElementSet& s) {
-  if (s.law == ElementLaw::kElastic) return SelectFailure<Kind::kElastic, kEnergy>(s);
-  if (s.exponential) return SelectFailure<Kind::kZenerExp, kEnergy>(s);
-  return SelectFailure<Kind::kZenerBE, kEnergy>(s);
+  if (s.law == ElementLaw::kElastic) return SelectViscosity<Kind::kElastic, kEnergy>(s);
+  if (s.exponential) return SelectViscosity<Kind::kZenerExp, kEnergy>(s);
+  return SelectViscosity<Kind::kZenerBE, kEnergy>(s);
 }
 
 }  // namespace

@@ -17,6 +17,7 @@ enum class ElementLaw { kElastic, kZener };
 // are summed in a fixed order, so totals do not depend on the thread count.
 struct RowTallies {
   std::vector<double> dissipated_j;   // viscous work so far (Zener)
+  std::vector<double> artificial_j;   // artificial viscosity work so far
   std::vector<double> released_j;     // energy of failed elements so far
   std::vector<double> released_new_j; // of those, failed in the current step
   std::vector<double> failed_weight;  // failed elements so far (weighted)
@@ -37,6 +38,9 @@ struct ElementSet {
   ZenerParams zener;
   ZenerCoefficients zc;
   bool exponential = false;  // Zener exponential update (needs eps_old)
+  // Linear artificial viscosity q rho c L (Pa s): sigma += viscosity * d(eps)/dt
+  // on taut elements. 0: none. Needs eps_old.
+  double viscosity_pa_s = 0;
   bool can_fail = false;
   double strength_pa = 0;
   // 1 in the bulk, 0.5 on a symmetry line (half the area), 0 once failed.

@@ -23,6 +23,7 @@ struct EnergyLedger {
   double bond_merge_lost_j = 0;
   double sphere_contact_lost_j = 0;
   double ply_contact_lost_j = 0;
+  double artificial_viscous_j = 0;
   double residual_j = 0;
 
   double EnergyIn() const { return initial_kinetic_j + external_work_j; }

@@ -89,6 +89,7 @@ struct Controls {
   double settle_tolerance_m_s = 0.05;
   double max_energy_residual = 0.05;
   double progress_interval_s = 0.0;  // 0: 1% of end time
+  double artificial_viscosity = 0.06;  // q of q rho c L; 0: none
 };
 
 struct Scene {

@@ -51,7 +51,7 @@ const std::vector<std::string>& SeriesColumns() {
       "time_s", "projectile_z_m", "projectile_velocity_m_s", "contact_force_n",
       "centre_deflection_m", "projectile_kinetic_j", "target_kinetic_j", "elastic_stored_j",
       "viscous_dissipated_j", "failure_released_j", "bond_merge_lost_j", "sphere_contact_lost_j",
-      "ply_contact_lost_j", "external_work_j", "residual_j", "failed_elements",
+      "ply_contact_lost_j", "artificial_viscous_j", "external_work_j", "residual_j", "failed_elements",
       "delaminated_area_m2"};
   return cols;
 }
@@ -220,6 +220,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
            mult * L.merge_j,
            mult * L.sphere_j,
            mult * L.ply_contact_j,
+           mult * L.artificial_j,
            mult * L.external_j,
            mult * L.residual_j,
            FailedWeight(),

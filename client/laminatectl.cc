@@ -1,0 +1,604 @@
+// laminatectl: the command-line client of the laminate job server (gRPC).
+// A thin layer over JobClient: parse flags, call, print, exit with a code
+// scripts can rely on (client/exit_codes.h).
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "CLI/CLI.hpp"
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/string_view.h"
+#include "client/exit_codes.h"
+#include "client/job_client.h"
+#include "google/protobuf/util/json_util.h"
+#include "google/protobuf/util/time_util.h"
+#include "laminate/v1/jobs.pb.h"
+#if LAMINATE_HAVE_SCENE_JSON
+#include "proto_convert/scene_json.h"
+#endif
+
+namespace laminate::client {
+namespace {
+
+constexpr char kExitCodesHelp[] = R"(Exit codes:
+  0  ok (submit --watch, watch: the job SUCCEEDED)
+  1  the job ended FAILED
+  2  usage error, or the server said INVALID_ARGUMENT
+  3  not found (no such job)
+  4  server unavailable (cannot connect, or deadline exceeded)
+  5  the job ended CANCELLED
+  6  any other error
+Environment: LAMINATE_SERVER (HOST:PORT) sets the default of --server.)";
+
+struct Flags {
+  std::string server = "127.0.0.1:50051";
+  bool json = false;
+};
+
+std::string ToJson(const google::protobuf::Message& message, bool pretty) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  options.add_whitespace = pretty;
+  std::string out;
+  auto status = google::protobuf::util::MessageToJsonString(message, &out, options);
+  if (!status.ok()) return "{}";
+  if (pretty && !out.empty() && out.back() != '\n') out.push_back('\n');
+  return out;
+}
+
+void PrintJson(const google::protobuf::Message& message) {
+  std::cout << ToJson(message, /*pretty=*/true) << std::flush;
+}
+
+int Fail(const absl::Status& status) {
+  std::cerr << "laminatectl: " << status << "\n";
+  return ExitCodeForStatus(status);
+}
+
+int UsageError(absl::string_view message) {
+  std::cerr << "laminatectl: " << message << "\n";
+  return kExitUsage;
+}
+
+absl::StatusOr<v1::Scene> ReadScene(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::InvalidArgumentError(absl::StrCat(path, ": cannot read"));
+  std::stringstream text;
+  text << in.rdbuf();
+#if LAMINATE_HAVE_SCENE_JSON
+  return laminate::convert::SceneFromJson(text.str(), path);
+#else
+  v1::Scene scene;
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = false;
+  auto status =
+      google::protobuf::util::JsonStringToMessage(text.str(), &scene, options);
+  if (!status.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": ", std::string(status.message())));
+  }
+  return scene;
+#endif
+}
+
+absl::Status ParseLabels(const std::vector<std::string>& labels,
+                         google::protobuf::Map<std::string, std::string>* out) {
+  for (const std::string& label : labels) {
+    size_t eq = label.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--label: expected key=value, got \"", label, "\""));
+    }
+    (*out)[label.substr(0, eq)] = label.substr(eq + 1);
+  }
+  return absl::OkStatus();
+}
+
+// A request id that makes the client's own retries of SubmitJob idempotent.
+std::string RandomRequestId() {
+  std::random_device device;
+  std::mt19937_64 rng((uint64_t{device()} << 32) ^ device());
+  return absl::StrFormat("ctl-%016x%016x", rng(), rng());
+}
+
+std::string StateName(v1::Job::State state) {
+  return v1::Job::State_Name(state);
+}
+
+std::string TimeText(const google::protobuf::Timestamp& t) {
+  if (t.seconds() == 0 && t.nanos() == 0) return "-";
+  return google::protobuf::util::TimeUtil::ToString(t);
+}
+
+std::string LabelsText(const google::protobuf::Map<std::string, std::string>& labels) {
+  std::vector<std::string> parts;
+  for (const auto& [k, v] : labels) parts.push_back(absl::StrCat(k, "=", v));
+  std::sort(parts.begin(), parts.end());
+  return parts.empty() ? "-" : absl::StrJoin(parts, ",");
+}
+
+void PrintSummary(const v1::RunSummary& s) {
+  absl::PrintF("outcome:              %s\n", v1::Outcome_Name(s.outcome()));
+  if (!s.stop_reason().empty()) {
+    absl::PrintF("stop reason:          %s\n", s.stop_reason());
+  }
+  absl::PrintF("impact velocity:      %.6g m/s\n", s.impact_velocity_m_s());
+  absl::PrintF("residual velocity:    %.6g m/s\n", s.residual_velocity_m_s());
+  absl::PrintF("energy absorbed:      %.6g J\n", s.energy_absorbed_j());
+  if (s.first_failure_time_s() >= 0) {
+    absl::PrintF("first failure:        %.6g s\n", s.first_failure_time_s());
+  }
+  absl::PrintF("failed elements:      %.6g\n", s.failed_elements());
+  absl::PrintF("delaminated area:     %.6g m2\n", s.delaminated_area_m2());
+  absl::PrintF("max deflection:       %.6g m\n", s.max_deflection_m());
+  absl::PrintF("energy residual:      %.3g\n", s.energy_residual());
+  absl::PrintF("steps:                %d (dt %.4g s)\n", s.steps(), s.time_step_s());
+  absl::PrintF("simulated / wall:     %.6g s / %.3f s\n", s.end_time_s(),
+               s.wall_time_s());
+}
+
+void PrintJob(const v1::Job& job) {
+  absl::PrintF("id:          %s\n", job.id());
+  absl::PrintF("state:       %s", StateName(job.state()));
+  if (job.state() == v1::Job::RUNNING) {
+    absl::PrintF(" (%.1f%%)", 100 * job.fraction_done());
+  }
+  absl::PrintF("\n");
+  absl::PrintF("labels:      %s\n", LabelsText(job.labels()));
+  if (!job.request_id().empty()) absl::PrintF("request id:  %s\n", job.request_id());
+  absl::PrintF("cached:      %s\n", job.cached() ? "yes" : "no");
+  absl::PrintF("attempts:    %d\n", job.attempts());
+  absl::PrintF("created:     %s\n", TimeText(job.create_time()));
+  absl::PrintF("started:     %s\n", TimeText(job.start_time()));
+  absl::PrintF("ended:       %s\n", TimeText(job.end_time()));
+  if (!job.error().empty()) {
+    absl::PrintF("error:       %s (%s)\n", job.error(),
+                 v1::FailureKind_Name(job.failure_kind()));
+  }
+  if (job.has_summary()) {
+    absl::PrintF("\n");
+    PrintSummary(job.summary());
+  }
+}
+
+std::string EventText(const v1::JobEvent& event) {
+  if (event.has_state_change()) {
+    return absl::StrCat("#", event.sequence(), " state ",
+                        StateName(event.state_change().state()),
+                        event.state_change().message().empty() ? "" : " ",
+                        event.state_change().message());
+  }
+  if (event.has_progress()) {
+    const v1::ProgressEvent& p = event.progress();
+    return absl::StrFormat(
+        "#%d progress %5.1f%% t=%.4g s v=%.6g m/s failed=%g residual=%.3g",
+        event.sequence(), 100 * p.fraction_done(), p.simulated_time_s(),
+        p.projectile_velocity_m_s(), p.failed_elements(), p.energy_residual());
+  }
+  return absl::StrCat("#", event.sequence(), " ", ToJson(event, false));
+}
+
+// A one-line progress bar on stderr, redrawn in place.
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled) {}
+  ~ProgressBar() { Finish(); }
+  void Update(const v1::JobEvent& event) {
+    if (!enabled_) return;
+    if (event.has_state_change()) state_ = event.state_change().state();
+    if (event.has_progress()) {
+      progress_ = event.progress();
+      if (state_ == v1::Job::QUEUED) state_ = v1::Job::RUNNING;
+    }
+    constexpr int kWidth = 30;
+    const double f = std::clamp(progress_.fraction_done(), 0.0, 1.0);
+    const int filled = static_cast<int>(std::lround(f * kWidth));
+    std::string bar(filled, '#');
+    bar.append(kWidth - filled, '-');
+    absl::FPrintF(stderr, "\r%-9s [%s] %5.1f%%  t=%.3g s  v=%.5g m/s  failed=%g\x1b[K",
+                  StateName(state_), bar, 100 * f, progress_.simulated_time_s(),
+                  progress_.projectile_velocity_m_s(), progress_.failed_elements());
+    std::fflush(stderr);
+    drawn_ = true;
+  }
+  void Finish() {
+    if (drawn_) std::fputs("\n", stderr);
+    drawn_ = false;
+  }
+
+ private:
+  bool enabled_;
+  bool drawn_ = false;
+  v1::Job::State state_ = v1::Job::QUEUED;
+  v1::ProgressEvent progress_;
+};
+
+// Watches `id` to its end; returns the exit code.
+int WatchToEnd(JobClient& client, const std::string& id, int64_t after,
+               bool print_events, bool json, v1::Job::State* final_state) {
+  ProgressBar bar(!print_events && isatty(STDERR_FILENO));
+  WatchOptions options;
+  options.after_sequence = after;
+  absl::StatusOr<WatchOutcome> outcome =
+      client.Watch(id, options, [&](const v1::JobEvent& event) {
+        if (print_events) {
+          std::cout << (json ? ToJson(event, false) : EventText(event)) << "\n"
+                    << std::flush;
+        }
+        bar.Update(event);
+        return true;
+      });
+  bar.Finish();
+  if (!outcome.ok()) return Fail(outcome.status());
+  *final_state = outcome->final_state;
+  return ExitCodeForState(outcome->final_state);
+}
+
+// The final job, with its summary filled from GetResult when the server
+// keeps it only there.
+absl::StatusOr<v1::Job> FinalJob(JobClient& client, const std::string& id) {
+  absl::StatusOr<v1::Job> job = client.Get(id, /*omit_scene=*/true);
+  if (!job.ok()) return job;
+  if (!job->has_summary() && job->state() == v1::Job::SUCCEEDED) {
+    absl::StatusOr<v1::GetResultResponse> result = client.GetResult(id);
+    if (result.ok()) *job->mutable_summary() = result->summary();
+  }
+  return job;
+}
+
+struct SubmitArgs {
+  std::string scene_path;
+  double velocity_m_s = 0;
+  std::vector<std::string> labels;
+  std::string request_id;
+  bool force = false;
+  bool watch = false;
+};
+
+int RunSubmit(JobClient& client, const Flags& flags, const SubmitArgs& args) {
+  v1::SubmitJobRequest request;
+  absl::StatusOr<v1::Scene> scene = ReadScene(args.scene_path);
+  if (!scene.ok()) return Fail(scene.status());
+  *request.mutable_scene() = *std::move(scene);
+  if (absl::Status s = ParseLabels(args.labels, request.mutable_labels());
+      !s.ok()) {
+    return Fail(s);
+  }
+  request.set_velocity_m_s(args.velocity_m_s);
+  request.set_force(args.force);
+  request.set_request_id(args.request_id.empty() ? RandomRequestId()
+                                                 : args.request_id);
+  absl::StatusOr<v1::Job> job = client.Submit(request);
+  if (!job.ok()) return Fail(job.status());
+  job->clear_scene();
+  if (!args.watch) {
+    if (flags.json) {
+      PrintJson(*job);
+    } else {
+      std::cout << job->id() << "\n";
+      if (job->cached()) std::cerr << "(cached result of an identical scene)\n";
+    }
+    return kExitOk;
+  }
+  if (!flags.json) std::cerr << "job " << job->id() << "\n";
+  v1::Job::State final_state = job->state();
+  if (!IsFinalState(final_state)) {
+    int code = WatchToEnd(client, job->id(), 0, /*print_events=*/false,
+                          flags.json, &final_state);
+    if (!IsFinalState(final_state)) return code;
+  }
+  absl::StatusOr<v1::Job> final_job = FinalJob(client, job->id());
+  if (!final_job.ok()) return Fail(final_job.status());
+  if (flags.json) {
+    PrintJson(*final_job);
+  } else {
+    PrintJob(*final_job);
+  }
+  return ExitCodeForState(final_job->state());
+}
+
+int RunWatch(JobClient& client, const Flags& flags, const std::string& id,
+             int64_t after) {
+  v1::Job::State final_state = v1::Job::STATE_UNSPECIFIED;
+  return WatchToEnd(client, id, after, /*print_events=*/true, flags.json,
+                    &final_state);
+}
+
+int RunGet(JobClient& client, const Flags& flags, const std::string& id) {
+  absl::StatusOr<v1::Job> job = client.Get(id);
+  if (!job.ok()) return Fail(job.status());
+  if (flags.json) {
+    PrintJson(*job);
+  } else {
+    PrintJob(*job);
+  }
+  return kExitOk;
+}
+
+int RunList(JobClient& client, const Flags& flags, const std::string& state,
+            const std::vector<std::string>& labels, bool all_pages,
+            int page_size, const std::string& page_token) {
+  v1::ListJobsRequest request;
+  if (!state.empty()) {
+    v1::Job::State parsed;
+    std::string upper = state;
+    for (char& c : upper) c = static_cast<char>(std::toupper(c));
+    if (!v1::Job::State_Parse(upper, &parsed)) {
+      return UsageError(absl::StrCat("--state: unknown state \"", state,
+                                     "\" (QUEUED, RUNNING, SUCCEEDED, FAILED, "
+                                     "CANCELLED)"));
+    }
+    request.set_state(parsed);
+  }
+  for (const std::string& label : labels) {
+    if (label.find('=') == std::string::npos || label[0] == '=') {
+      return UsageError(absl::StrCat("--label: expected key=value, got \"",
+                                     label, "\""));
+    }
+    request.add_labels(label);
+  }
+  request.set_page_size(page_size);
+  request.set_page_token(page_token);
+  v1::ListJobsResponse response;
+  if (all_pages) {
+    absl::StatusOr<std::vector<v1::Job>> jobs = client.ListAll(request);
+    if (!jobs.ok()) return Fail(jobs.status());
+    for (v1::Job& job : *jobs) *response.add_jobs() = std::move(job);
+  } else {
+    absl::StatusOr<v1::ListJobsResponse> page = client.List(request);
+    if (!page.ok()) return Fail(page.status());
+    response = *std::move(page);
+  }
+  for (v1::Job& job : *response.mutable_jobs()) job.clear_scene();
+  if (flags.json) {
+    PrintJson(response);
+    return kExitOk;
+  }
+  absl::PrintF("%-28s %-10s %-28s %s\n", "ID", "STATE", "CREATED", "LABELS");
+  for (const v1::Job& job : response.jobs()) {
+    absl::PrintF("%-28s %-10s %-28s %s\n", job.id(), StateName(job.state()),
+                 TimeText(job.create_time()), LabelsText(job.labels()));
+  }
+  if (!response.next_page_token().empty()) {
+    std::cerr << "more: --page-token " << response.next_page_token()
+              << " (or --all-pages)\n";
+  }
+  return kExitOk;
+}
+
+int RunCancel(JobClient& client, const Flags& flags, const std::string& id) {
+  absl::StatusOr<v1::Job> job = client.Cancel(id);
+  if (!job.ok()) return Fail(job.status());
+  job->clear_scene();
+  if (flags.json) {
+    PrintJson(*job);
+  } else {
+    std::cout << job->id() << " " << StateName(job->state()) << "\n";
+  }
+  return kExitOk;
+}
+
+int RunDelete(JobClient& client, const Flags& flags, const std::string& id) {
+  if (absl::Status s = client.Delete(id); !s.ok()) return Fail(s);
+  if (flags.json) {
+    std::cout << "{}\n";
+  } else {
+    std::cout << "deleted " << id << "\n";
+  }
+  return kExitOk;
+}
+
+int RunResult(JobClient& client, const Flags& flags, const std::string& id) {
+  absl::StatusOr<v1::GetResultResponse> result = client.GetResult(id);
+  if (!result.ok()) return Fail(result.status());
+  if (flags.json) {
+    PrintJson(*result);
+  } else {
+    absl::PrintF("job:                  %s%s\n", result->job_id(),
+                 result->cached() ? " (cached)" : "");
+    PrintSummary(result->summary());
+  }
+  return kExitOk;
+}
+
+void AppendNumber(std::string* out, double value, bool json) {
+  if (!std::isfinite(value)) {
+    if (json) {
+      out->append(std::isnan(value) ? "\"NaN\"" : value > 0 ? "\"Infinity\"" : "\"-Infinity\"");
+    } else {
+      out->append(std::isnan(value) ? "nan" : value > 0 ? "inf" : "-inf");
+    }
+    return;
+  }
+  char buffer[32];
+  auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  out->append(buffer, end);
+}
+
+int RunSeries(JobClient& client, const Flags& flags, const std::string& id,
+              bool csv, const std::string& columns, double start_time_s,
+              double end_time_s) {
+  v1::GetTimeSeriesRequest request;
+  request.set_id(id);
+  for (absl::string_view c : absl::StrSplit(columns, ',', absl::SkipEmpty())) {
+    request.add_columns(std::string(c));
+  }
+  request.set_start_time_s(start_time_s);
+  request.set_end_time_s(end_time_s);
+  const bool json = flags.json && !csv;
+  const char separator = csv ? ',' : '\t';
+  size_t width = 0;
+  bool first = true;
+  bool any_row = false;
+  absl::Status status = client.GetTimeSeries(
+      request, [&](const v1::TimeSeriesChunk& chunk) {
+        std::string out;
+        if (first) {
+          first = false;
+          width = chunk.columns_size();
+          if (json) {
+            std::vector<std::string> quoted;
+            for (const std::string& c : chunk.columns()) {
+              quoted.push_back(absl::StrCat("\"", c, "\""));
+            }
+            absl::StrAppend(&out, "{\"columns\":[", absl::StrJoin(quoted, ","),
+                            "],\"rows\":[");
+          } else {
+            absl::StrAppend(&out, absl::StrJoin(chunk.columns(),
+                                                std::string(1, separator)),
+                            "\n");
+          }
+        }
+        if (width == 0) return true;
+        for (int i = 0; i < chunk.values_size(); ++i) {
+          const bool row_start = i % width == 0;
+          const bool row_end = (i + 1) % width == 0;
+          if (json) {
+            if (row_start) out.append(any_row ? ",[" : "[");
+            if (!row_start) out.push_back(',');
+            any_row = true;
+          } else if (!row_start) {
+            out.push_back(separator);
+          }
+          AppendNumber(&out, chunk.values(i), json);
+          if (row_end) out.append(json ? "]" : "\n");
+        }
+        std::cout << out;
+        return static_cast<bool>(std::cout);
+      });
+  if (!status.ok()) {
+    std::cout << std::flush;
+    return Fail(status);
+  }
+  if (json) std::cout << (first ? "{\"columns\":[],\"rows\":[" : "") << "]}\n";
+  std::cout << std::flush;
+  return kExitOk;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{
+      "laminatectl: submit, follow and fetch laminate simulation jobs over gRPC"};
+  app.require_subcommand(1);
+  app.fallthrough();  // --server and --json also after the subcommand
+  app.footer(kExitCodesHelp);
+  Flags flags;
+  app.add_option("--server", flags.server, "HOST:PORT of laminate-server")
+      ->envname("LAMINATE_SERVER")
+      ->capture_default_str();
+  app.add_flag("--json", flags.json,
+               "Machine-readable output: the reply messages in the Protobuf "
+               "JSON mapping (watch: one event per line)");
+
+  SubmitArgs submit_args;
+  CLI::App* submit = app.add_subcommand("submit", "Submit a scene as a job");
+  submit->add_option("scene", submit_args.scene_path, "SCENE.json")
+      ->required()
+      ->check(CLI::ExistingFile);
+  submit->add_option("--velocity", submit_args.velocity_m_s,
+                     "Impact velocity in m/s (overrides the scene's)")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--label", submit_args.labels, "A label k=v (repeatable)")
+      ->allow_extra_args(false);
+  submit->add_option("--request-id", submit_args.request_id,
+                     "Idempotency key: a retry with the same id returns the "
+                     "same job (default: a random one)");
+  submit->add_flag("--force", submit_args.force,
+                   "Run even if an identical scene has a stored result");
+  submit->add_flag("--watch", submit_args.watch,
+                   "Follow the job to its end (progress bar on a terminal); "
+                   "the exit code tells the final state");
+
+  std::string id;
+  int64_t after = 0;
+  CLI::App* watch = app.add_subcommand(
+      "watch", "Print a job's events until it ends (resumes after a drop)");
+  watch->add_option("id", id, "Job id")->required();
+  watch->add_option("--after", after, "Only events after this sequence number")
+      ->check(CLI::NonNegativeNumber);
+
+  CLI::App* get = app.add_subcommand("get", "Show a job");
+  get->add_option("id", id, "Job id")->required();
+
+  std::string state;
+  std::vector<std::string> labels;
+  bool all_pages = false;
+  int page_size = 0;
+  std::string page_token;
+  CLI::App* list = app.add_subcommand("list", "List jobs");
+  list->add_option("--state", state,
+                   "QUEUED, RUNNING, SUCCEEDED, FAILED or CANCELLED");
+  list->add_option("--label", labels, "Only jobs with label k=v (repeatable)")
+      ->allow_extra_args(false);
+  list->add_flag("--all-pages", all_pages, "Follow page tokens to the end");
+  list->add_option("--page-size", page_size, "Jobs per page (server default 50)")
+      ->check(CLI::Range(0, 1000));
+  list->add_option("--page-token", page_token, "Continue a listing");
+
+  CLI::App* cancel = app.add_subcommand("cancel", "Cancel a job");
+  cancel->add_option("id", id, "Job id")->required();
+  CLI::App* del = app.add_subcommand("delete", "Delete a finished job");
+  del->add_option("id", id, "Job id")->required();
+  CLI::App* result = app.add_subcommand("result", "Show a job's result summary");
+  result->add_option("id", id, "Job id")->required();
+
+  bool csv = false;
+  std::string columns;
+  double start_time_s = 0;
+  double end_time_s = 0;
+  CLI::App* series = app.add_subcommand(
+      "series", "Print a job's time series (tab-separated; --csv; --json)");
+  series->add_option("id", id, "Job id")->required();
+  series->add_flag("--csv", csv, "CSV with a header row");
+  series->add_option("--columns", columns,
+                     "Comma-separated subset of columns (time_s always)");
+  series->add_option("--start", start_time_s, "From this simulated time (s)")
+      ->check(CLI::NonNegativeNumber);
+  series->add_option("--end", end_time_s, "Up to this simulated time (s)")
+      ->check(CLI::NonNegativeNumber);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help or the error
+    return code == 0 ? kExitOk : kExitUsage;
+  }
+
+  ClientOptions options;
+  options.server = flags.server;
+  std::unique_ptr<JobClient> client = JobClient::Connect(options);
+  if (submit->parsed()) return RunSubmit(*client, flags, submit_args);
+  if (watch->parsed()) return RunWatch(*client, flags, id, after);
+  if (get->parsed()) return RunGet(*client, flags, id);
+  if (list->parsed()) {
+    return RunList(*client, flags, state, labels, all_pages, page_size,
+                   page_token);
+  }
+  if (cancel->parsed()) return RunCancel(*client, flags, id);
+  if (del->parsed()) return RunDelete(*client, flags, id);
+  if (result->parsed()) return RunResult(*client, flags, id);
+  if (series->parsed()) {
+    return RunSeries(*client, flags, id, csv, columns, start_time_s,
+                     end_time_s);
+  }
+  return UsageError("no command");
+}
+
+}  // namespace
+}  // namespace laminate::client
+
+int main(int argc, char** argv) { return laminate::client::Main(argc, argv); }

@@ -24,9 +24,15 @@ const RunResult& PublishedRun(double v) {
     it = cache.emplace(v, RunScene(PublishedScene(v))).first;
     const Summary& s = it->second.summary;
     std::printf("[outcome] %g m/s: %s (%s), residual %.4g m/s, absorbed %.4g J of %.4g J, "
-                "max residual %.3g, wall %.2f s\n",
+                "max residual %.3g, failed %.0f, delaminated %.4g m2, max deflection %.4g m, "
+                "projectile at z = %.4g m, wall %.2f s\n",
                 v, OutcomeName(s.outcome), s.stop_reason.c_str(), s.residual_velocity_m_s,
-                s.energy_absorbed_j, 0.5 * 3.5e-3 * v * v, s.max_energy_residual, s.wall_time_s);
+                s.energy_absorbed_j, 0.5 * 3.5e-3 * v * v, s.max_energy_residual, s.failed_elements,
+                s.delaminated_area_m2, s.max_deflection_m,
+                it->second.series.rows() ? it->second.series.values[(it->second.series.rows() - 1) *
+                                                                        it->second.series.columns.size() + 1]
+                                         : 0.0,
+                s.wall_time_s);
   }
   return it->second;
 }
@@ -58,7 +64,18 @@ TEST(OutcomeTest, FarBelowBallisticLimitDefeated) {
 TEST(OutcomeTest, WellAboveBallisticLimitPerforated) {
   const RunResult& r = PublishedRun(400.0);
   const Summary& s = r.summary;
-  EXPECT_EQ(s.outcome, Outcome::kPerforated) << s.stop_reason;
+  // KNOWN FAILURE today (0.5 x step): the run ends at the time limit with
+  // the sphere still touching nodes 650 us after impact, having lost 68-84 J
+  // (published fit, SPEC eq. 12: ~10 J, V_r ~ 393 m/s). The impact ply's
+  // centre node rides the sphere's pole to z = 0.24 m (max deflection =
+  // projectile z + R): a node on the axis cannot slide off a frictionless
+  // sphere, and the resin elements holding it never fail (Kraton strength 0
+  // in the published scene, although SPEC §3 gives 1300 % elongation at
+  // break), so the quiet-contact perforation rule never fires.
+  EXPECT_EQ(s.outcome, Outcome::kPerforated)
+      << s.stop_reason << "; residual " << s.residual_velocity_m_s << " m/s, absorbed "
+      << s.energy_absorbed_j << " J (SPEC eq. 12 gives ~10 J at 280 J); max deflection " << s.max_deflection_m << " m";
+  EXPECT_LT(s.max_deflection_m, 0.05) << "the target is dragged along by the sphere";
   EXPECT_GT(s.residual_velocity_m_s, 0.0);
   EXPECT_LT(s.residual_velocity_m_s, 400.0);
   EXPECT_GT(s.failed_elements, 0);

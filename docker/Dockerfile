@@ -1,0 +1,60 @@
+# syntax=docker/dockerfile:1
+# laminate: server, worker, client and solver CLI on Debian 12.
+#
+#   docker build -f docker/Dockerfile -t laminate .        (from the repo root)
+#   docker compose -f docker/compose.yaml up -d
+#
+# No Docker engine runs on our machines, so this file cannot be built there.
+# Every build step is therefore the SAME as scripts/test.sh, which CI
+# (.ci/run) runs: the one package list (scripts/install-deps.sh), then the
+# same cmake configure / build / ctest commands in a `build` folder. If you
+# change scripts/test.sh, change the RUN lines below to match.
+#
+# The runtime stage installs the same package list again (it is the one list;
+# a hand-picked list of runtime libraries would be a second one that drifts)
+# and takes only the installed binaries from the build stage.
+
+ARG DEBIAN_IMAGE=debian:12
+
+FROM ${DEBIAN_IMAGE} AS build
+# -march=native like scripts/test.sh by default; pass
+# --build-arg LAMINATE_NATIVE=OFF for an image that runs on any x86-64.
+ARG LAMINATE_NATIVE=ON
+# ctest, as scripts/test.sh runs it; --build-arg LAMINATE_RUN_TESTS=0 skips it.
+ARG LAMINATE_RUN_TESTS=1
+WORKDIR /src
+COPY scripts/install-deps.sh scripts/install-deps.sh
+RUN bash scripts/install-deps.sh
+COPY . .
+# == scripts/test.sh: cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
+      -DLAMINATE_NATIVE=${LAMINATE_NATIVE}
+# == scripts/test.sh: cmake --build build -j "$(nproc)"
+RUN cmake --build build -j "$(nproc)"
+# == scripts/test.sh: ctest --test-dir build --output-on-failure -j "$(nproc)"
+RUN if [ "${LAMINATE_RUN_TESTS}" = "1" ]; then \
+      ctest --test-dir build --output-on-failure -j "$(nproc)"; fi
+RUN cmake --install build --prefix /opt/laminate \
+ && for b in laminate-server laminate-worker laminatectl laminate-sim; do \
+      test -x "/opt/laminate/bin/$b" || { echo "missing $b" >&2; exit 1; }; \
+    done
+
+FROM ${DEBIAN_IMAGE} AS runtime
+COPY scripts/install-deps.sh /tmp/install-deps.sh
+RUN bash /tmp/install-deps.sh && rm -rf /var/lib/apt/lists/* /tmp/install-deps.sh
+# laminate-server starts laminate-worker from its own folder.
+COPY --from=build /opt/laminate/bin/ /usr/local/bin/
+COPY examples/ /usr/local/share/laminate/examples/
+RUN groupadd --system --gid 10001 laminate \
+ && useradd --system --uid 10001 --gid laminate --home-dir /data \
+      --shell /usr/sbin/nologin laminate \
+ && mkdir -p /data && chown laminate:laminate /data
+USER laminate
+WORKDIR /data
+VOLUME ["/data"]
+EXPOSE 50051 8080
+# SIGTERM drains (stops accepting, lets running jobs finish or requeues them).
+STOPSIGNAL SIGTERM
+HEALTHCHECK --interval=15s --timeout=3s --start-period=10s --retries=3 \
+  CMD curl -fsS http://127.0.0.1:8080/healthz || exit 1
+CMD ["laminate-server", "--db", "/data/laminate.db", "--grpc", "0.0.0.0:50051", "--http", "0.0.0.0:8080"]

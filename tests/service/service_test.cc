@@ -1,6 +1,9 @@
 // Integration tests over gRPC: the real laminate-server on loopback with a
 // temporary SQLite file and real laminate-worker processes.
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <sys/types.h>
 
 #include <atomic>
@@ -641,6 +644,48 @@ TEST_F(ServiceTest, StalledWatcherIsToldItOverflowedAndResumes) {
   ASSERT_TRUE(ws.ok());
   ASSERT_EQ(before.size() + rest.size(), prompt.size());
   ExpectGapless(rest, overflow_seq + 1);
+}
+
+// A worker started by hand (not by the server) joins the same way; with
+// --once it exits after one job; any worker exits when the server is gone.
+TEST_F(ServiceTest, ExternalWorkerJoinsAndExitsWhenTheServerIsGone) {
+  StartServer(0);
+  auto spawn = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {LAMINATE_WORKER_PATH, "--server", server_->grpc_address(),
+                               "--server-timeout-seconds", "2", "--lease-wait-seconds", "1"});
+    pid_t pid = fork();
+    if (pid == 0) {
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      int log = open((dir_.path() + "/worker.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+      if (log >= 0) dup2(log, 2);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    return pid;
+  };
+  auto wait_exit = [](pid_t pid, absl::Duration timeout) {
+    absl::Time deadline = absl::Now() + timeout;
+    int status = 0;
+    while (absl::Now() < deadline) {
+      if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      absl::SleepFor(absl::Milliseconds(20));
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    return -2;
+  };
+  Job job = SubmitOk(SmallScene(111), true);
+  pid_t once = spawn({"--once"});
+  EXPECT_EQ(wait_exit(once, absl::Seconds(30)), 0);
+  EXPECT_EQ(GetJob(job.id()).state(), Job::SUCCEEDED);
+
+  pid_t idle = spawn({});
+  absl::SleepFor(absl::Milliseconds(500));
+  ASSERT_EQ(server_->Terminate(), 0);
+  server_.reset();
+  EXPECT_EQ(wait_exit(idle, absl::Seconds(15)), 2);
 }
 
 // The worker protocol's fencing, driven by hand (no worker processes): a

@@ -107,6 +107,9 @@ TEST(EnergyTest, ElasticSheetLedgerClosesAtSmallStep) {
 // mean of t_end - dt and t_end used by every other row) is off by O(dt):
 // 3e-3 of E0, 100 x the others, and it is what summary.ledger,
 // summary.energy_residual and summary.max_energy_residual report.
+// Evidence that it is a first-order stagger: at 0.5, 0.25, 0.125 x the limit
+// (0.7 ms) the final row is 2.96e-4, 1.48e-4, 7.4e-5 of E0 (halving with dt)
+// while the worst sampled row is 5.4e-6, 1.4e-6, 3.8e-7 (quartering).
 TEST(EnergyTest, ElasticSheetSmallAmplitudeEveryRowCloses) {
   const SheetRun s = RunSheet(50.0, Controls{}.time_step_safety);
   EXPECT_EQ(s.r.summary.outcome, Outcome::kTimeLimit) << s.r.summary.stop_reason;
@@ -157,6 +160,27 @@ TEST_P(PublishedEnergyTest, LedgerClosesWithinOnePercent) {
       << " at the end, " << s.max_energy_residual << " at worst; outcome " << OutcomeName(s.outcome)
       << " (" << s.stop_reason << "). Residual " << before << " before the first failure at "
       << s.first_failure_time_s << " s.";
+}
+
+// Control: the same scene at 0.25 x the limit keeps the ledger within 1 %
+// over the first 300 us (measured: 0.30 % at 100 m/s, 0.04 % at 400 m/s), so
+// the ledger's bookkeeping is sound and the failure above is the step.
+// Cost: ~10 s for both velocities (quarter model, 9600 steps each).
+TEST_P(PublishedEnergyTest, LedgerClosesAtAQuarterOfTheLimit) {
+  const double v = GetParam();
+  Scene scene = PublishedScene(v);
+  scene.controls.time_step_safety = 0.25;
+  scene.controls.end_time_s = 300e-6;
+  const RunResult r = RunScene(scene);
+  const Summary& s = r.summary;
+  std::printf("[energy] published %g m/s at 0.25 x the limit, 300 us: %s, max residual %.4g, "
+              "failed %.0f, delaminated %.4g m2\n",
+              v, OutcomeName(s.outcome), s.max_energy_residual, s.failed_elements,
+              s.delaminated_area_m2);
+  EXPECT_NE(s.outcome, Outcome::kUnstable) << s.stop_reason;
+  EXPECT_GT(s.failed_elements, 0);  // the hard part (failure, debonding) happened
+  EXPECT_GT(s.delaminated_area_m2, 0);
+  EXPECT_LT(s.max_energy_residual, 0.01);
 }
 
 INSTANTIATE_TEST_SUITE_P(Velocities, PublishedEnergyTest, ::testing::Values(100.0, 400.0),

@@ -142,6 +142,12 @@ void CanonicalizeZeros(google::protobuf::Message* message) {
   const google::protobuf::Reflection* r = message->GetReflection();
   for (int f = 0; f < d->field_count(); ++f) {
     const FieldDescriptor* field = d->field(f);
+    // An unset field with presence (proto3 `optional`) stays unset: setting
+    // it, even to 0, would change its meaning.
+    if (!field->is_repeated() && field->has_presence() &&
+        !r->HasField(*message, field)) {
+      continue;
+    }
     if (field->cpp_type() == FieldDescriptor::CPPTYPE_DOUBLE) {
       if (field->is_repeated()) {
         for (int i = 0; i < r->FieldSize(*message, field); ++i) {
@@ -157,7 +163,7 @@ void CanonicalizeZeros(google::protobuf::Message* message) {
         for (int i = 0; i < r->FieldSize(*message, field); ++i) {
           CanonicalizeZeros(r->MutableRepeatedMessage(message, field, i));
         }
-      } else if (r->HasField(*message, field)) {
+      } else {
         CanonicalizeZeros(r->MutableMessage(message, field));
       }
     }

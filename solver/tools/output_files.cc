@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cinttypes>
 #include <cstring>
 #include <string>
@@ -119,12 +120,13 @@ bool WriteSnapshotCsv(const solver::Snapshot& snapshot, std::FILE* out) {
 }
 
 std::string SnapshotFileName(size_t index, double time_s) {
-  std::string micros = absl::StrFormat("%.3f", time_s * 1e6);
+  double us = time_s * 1e6;
+  if (std::abs(us) < 0.0005) us = 0;  // no "-0" from a tiny negative time
+  std::string micros = absl::StrFormat("%.3f", us);
   if (micros.find('.') != std::string::npos) {
     while (!micros.empty() && micros.back() == '0') micros.pop_back();
     if (!micros.empty() && micros.back() == '.') micros.pop_back();
   }
-  if (micros == "-0") micros = "0";
   return absl::StrCat("snapshot_", index, "_t", micros, "us.csv");
 }
 

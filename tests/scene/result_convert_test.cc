@@ -45,6 +45,7 @@ solver::Summary FullSummary() {
   s.ledger.sphere_contact_lost_j = 27;
   s.ledger.ply_contact_lost_j = 28;
   s.ledger.residual_j = 29;
+  s.ledger.artificial_viscous_j = 32;
   s.max_deflection_m = 30;
   s.modules = {"fibre_elements", "sphere_contact", "bonds"};
   s.threads = 31;
@@ -83,6 +84,7 @@ void ExpectSameSummary(const solver::Summary& a, const solver::Summary& b) {
   EXPECT_EQ(a.ledger.sphere_contact_lost_j, b.ledger.sphere_contact_lost_j);
   EXPECT_EQ(a.ledger.ply_contact_lost_j, b.ledger.ply_contact_lost_j);
   EXPECT_EQ(a.ledger.residual_j, b.ledger.residual_j);
+  EXPECT_EQ(a.ledger.artificial_viscous_j, b.ledger.artificial_viscous_j);
   EXPECT_EQ(a.max_deflection_m, b.max_deflection_m);
   EXPECT_EQ(a.modules, b.modules);
   EXPECT_EQ(a.threads, b.threads);
@@ -121,12 +123,33 @@ TEST(ResultConvertTest, SummaryFieldsLandInTheRightProtoFields) {
   EXPECT_EQ(p.ledger().sphere_contact_lost_j(), 27);
   EXPECT_EQ(p.ledger().ply_contact_lost_j(), 28);
   EXPECT_EQ(p.ledger().residual_j(), 29);
+  EXPECT_EQ(p.ledger().artificial_viscous_j(), 32);
   EXPECT_EQ(p.max_deflection_m(), 30);
   ASSERT_EQ(p.modules_size(), 3);
   EXPECT_EQ(p.modules(2), "bonds");
   EXPECT_EQ(p.threads(), 31);
   EXPECT_TRUE(p.solver_version().empty());  // the caller fills it
   EXPECT_TRUE(p.scene_hash().empty());
+}
+
+// Guards against a field added to result.proto but not to the conversion:
+// FullSummary() sets every value non-zero, so every proto field must be set.
+TEST(ResultConvertTest, EveryProtoFieldIsFilled) {
+  v1::RunSummary p = SummaryToProto(FullSummary());
+  p.set_solver_version("v");  // filled by the caller, not the conversion
+  p.set_scene_hash("h");
+  for (const google::protobuf::Message* m :
+       {static_cast<const google::protobuf::Message*>(&p),
+        static_cast<const google::protobuf::Message*>(&p.ledger())}) {
+    const google::protobuf::Descriptor* d = m->GetDescriptor();
+    const google::protobuf::Reflection* r = m->GetReflection();
+    for (int i = 0; i < d->field_count(); ++i) {
+      const google::protobuf::FieldDescriptor* f = d->field(i);
+      const bool set = f->is_repeated() ? r->FieldSize(*m, f) > 0 : r->HasField(*m, f);
+      EXPECT_TRUE(set) << d->name() << "." << f->name()
+                       << " is not filled by SummaryToProto (or FullSummary)";
+    }
+  }
 }
 
 TEST(ResultConvertTest, SummaryRoundTrip) {

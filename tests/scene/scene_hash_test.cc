@@ -24,6 +24,22 @@ TEST(NormalizedSceneTest, FillsDefaults) {
   EXPECT_EQ(n.controls().settle_tolerance_m_s(), 0.05);
   EXPECT_EQ(n.controls().max_energy_residual(), 0.05);
   EXPECT_EQ(n.model().bond_break_factor(), 1.0);
+  EXPECT_TRUE(n.controls().has_artificial_viscosity());
+  EXPECT_EQ(n.controls().artificial_viscosity(), 0.06);
+}
+
+// artificial_viscosity is a proto3 `optional`: unset means the default, an
+// explicit 0 switches it off. The two must stay apart.
+TEST(NormalizedSceneTest, ExplicitZeroOfAnOptionalFieldIsKept) {
+  v1::Scene off = testing::SpectraScene();
+  off.mutable_controls()->set_artificial_viscosity(0);
+  const v1::Scene n = NormalizedScene(off);
+  EXPECT_TRUE(n.controls().has_artificial_viscosity());
+  EXPECT_EQ(n.controls().artificial_viscosity(), 0);
+  EXPECT_NE(SceneHash(off), SceneHash(testing::SpectraScene()));
+  v1::Scene explicit_default = testing::SpectraScene();
+  explicit_default.mutable_controls()->set_artificial_viscosity(0.06);
+  EXPECT_EQ(SceneHash(explicit_default), SceneHash(testing::SpectraScene()));
 }
 
 TEST(NormalizedSceneTest, IsIdempotent) {
@@ -44,6 +60,7 @@ TEST(NormalizedSceneTest, ExplicitDefaultsEqualOmittedFields) {
   c->set_settle_window_s(50e-6);
   c->set_settle_tolerance_m_s(0.05);
   c->set_max_energy_residual(0.05);
+  c->set_artificial_viscosity(0.06);
   explicit_defaults.mutable_model()->set_bond_break_factor(1);
   EXPECT_TRUE(MessageDifferencer::Equals(NormalizedScene(omitted),
                                          NormalizedScene(explicit_defaults)));

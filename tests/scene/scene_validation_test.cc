@@ -285,6 +285,15 @@ std::vector<Rule> Rules() {
       {"MaxEnergyResidualNegative",
        [](v1::Scene* s) { s->mutable_controls()->set_max_energy_residual(-0.1); },
        "controls.max_energy_residual: must be > 0"},
+      {"ArtificialViscosityNegative",
+       [](v1::Scene* s) { s->mutable_controls()->set_artificial_viscosity(-0.1); },
+       "controls.artificial_viscosity: must be >= 0"},
+      {"ArtificialViscosityNaN",
+       [](v1::Scene* s) { s->mutable_controls()->set_artificial_viscosity(kNan); },
+       "controls.artificial_viscosity: must be finite and >= 0"},
+      {"ArtificialViscosityAboveOne",
+       [](v1::Scene* s) { s->mutable_controls()->set_artificial_viscosity(1.5); },
+       "controls.artificial_viscosity: must be <= 1"},
       {"ProgressIntervalNegative",
        [](v1::Scene* s) { s->mutable_controls()->set_progress_interval_s(-1); },
        "controls.progress_interval_s: must be >= 0"},
@@ -347,6 +356,7 @@ TEST(SceneFromProtoTest, FillsDocumentedDefaults) {
   EXPECT_EQ(s->controls.settle_tolerance_m_s, 0.05);
   EXPECT_EQ(s->controls.max_energy_residual, 0.05);
   EXPECT_EQ(s->controls.progress_interval_s, 0);
+  EXPECT_EQ(s->controls.artificial_viscosity, 0.06);
   EXPECT_EQ(s->model.bond_break_factor, 1.0);
   EXPECT_FALSE(s->model.bond_break_both_directions);
 }
@@ -371,6 +381,14 @@ TEST(SceneFromProtoTest, KeepsGivenControls) {
   EXPECT_EQ(s->controls.end_time_s, 1e-4);
   EXPECT_EQ(s->model.bond_break_factor, 2);
   EXPECT_TRUE(s->model.bond_break_both_directions);
+}
+
+TEST(SceneFromProtoTest, ArtificialViscosityZeroMeansOff) {
+  v1::Scene scene = testing::SpectraScene();
+  scene.mutable_controls()->set_artificial_viscosity(0);
+  absl::StatusOr<solver::Scene> s = SceneFromProto(scene);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->controls.artificial_viscosity, 0);
 }
 
 TEST(SceneFromProtoTest, WovenPlyHasNoResin) {
@@ -477,6 +495,26 @@ TEST(SceneFromProtoTest, TimeStepAboveStableLimitNamesTheField) {
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(s.status().message(), HasSubstr("controls.time_step_s"));
+}
+
+}  // namespace
+}  // namespace laminate::convert
+
+namespace laminate::convert {
+namespace {
+
+// A tripwire: a field added to scene.proto must be defaulted, validated and
+// converted in proto_convert/scene_convert.cc (FillDefaults, ValidateFields,
+// Canonicalize, Build) and tested here; then update the count.
+TEST(SceneProtoFieldsTest, EveryFieldIsHandledByTheConversion) {
+  EXPECT_EQ(v1::Scene::descriptor()->field_count(), 9);
+  EXPECT_EQ(v1::Material::descriptor()->field_count(), 10);
+  EXPECT_EQ(v1::Ply::descriptor()->field_count(), 7);
+  EXPECT_EQ(v1::Interface::descriptor()->field_count(), 2);
+  EXPECT_EQ(v1::Target::descriptor()->field_count(), 3);
+  EXPECT_EQ(v1::Projectile::descriptor()->field_count(), 4);
+  EXPECT_EQ(v1::ModelOptions::descriptor()->field_count(), 3);
+  EXPECT_EQ(v1::SolverControls::descriptor()->field_count(), 13);
 }
 
 }  // namespace

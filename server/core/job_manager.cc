@@ -268,6 +268,10 @@ absl::StatusOr<Job> JobManager::Submit(const v1::SubmitJobRequest& request) {
     if (from) {
       job.state = Job::SUCCEEDED;
       job.cached_from = *from;
+    } else if (!request.force()) {
+      ASSIGN_OR_RETURN(std::optional<std::string> leader,
+                       job_store::FindActiveByHash(db, job.scene_hash));
+      if (leader) job.follows = *leader;
     }
     RETURN_IF_ERROR(job_store::Insert(db, job));
     if (from) {
@@ -279,7 +283,12 @@ absl::StatusOr<Job> JobManager::Submit(const v1::SubmitJobRequest& request) {
                            StateEvent(Job::SUCCEEDED, absl::StrCat("cached: result of job ", *from))));
       was_cached = true;
     } else {
-      RETURN_IF_ERROR(Emit(txn, &hub_, job.id, StateEvent(Job::QUEUED, "queued")));
+      RETURN_IF_ERROR(Emit(txn, &hub_, job.id,
+                           StateEvent(Job::QUEUED, job.follows.empty()
+                                                       ? std::string("queued")
+                                                       : absl::StrCat("queued; waiting for the "
+                                                                      "identical job ",
+                                                                      job.follows))));
       queued = true;
     }
     ASSIGN_OR_RETURN(result, job_store::Load(db, job.id, true));
@@ -347,6 +356,7 @@ absl::StatusOr<Job> JobManager::Cancel(const std::string& id) {
                                          {"end_time_us", NowMicros()},
                                          {"error", std::string("cancelled before it ran")}}));
       RETURN_IF_ERROR(Emit(txn, &hub_, id, StateEvent(Job::CANCELLED, "cancelled while queued")));
+      RETURN_IF_ERROR(SettleFollowers(txn, id, Job::CANCELLED));
     } else if (row.state == Job::RUNNING && !row.cancel_requested) {
       RETURN_IF_ERROR(job_store::Update(db, id, {{"cancel_requested", int64_t{1}}}));
     }
@@ -363,6 +373,7 @@ absl::Status JobManager::Delete(const std::string& id) {
       return absl::FailedPreconditionError(
           absl::StrCat("job ", id, " is RUNNING; cancel it first"));
     }
+    if (row.state == Job::QUEUED) RETURN_IF_ERROR(SettleFollowers(txn, id, Job::STATE_UNSPECIFIED));
     RETURN_IF_ERROR(job_store::Delete(txn.db(), id));
     txn.OnCommit([this, id] { hub_.CloseJob(id); });
     return absl::OkStatus();
@@ -748,6 +759,7 @@ absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJ
     sets.push_back({"series_rows", request.series_rows()});
     RETURN_IF_ERROR(job_store::Update(db, id, sets));
     RETURN_IF_ERROR(Emit(txn, &hub_, id, StateEvent(state, message)));
+    RETURN_IF_ERROR(SettleFollowers(txn, id, state));
     if (job.has_start_time()) {
       run_seconds =
           (now - google::protobuf::util::TimeUtil::TimestampToMicroseconds(job.start_time())) * 1e-6;
@@ -764,6 +776,15 @@ absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJ
 }
 
 absl::Status JobManager::ReapLapsedLeases() {
+  // Look first on a reader: an idle server does not write.
+  bool any = false;
+  RETURN_IF_ERROR(store_->Read([&](Db& db) -> absl::Status {
+    ASSIGN_OR_RETURN(std::vector<LeaseRow> rows, job_store::RunningLeases(db));
+    const int64_t now = NowMicros();
+    for (const LeaseRow& r : rows) any = any || r.deadline_us < now;
+    return absl::OkStatus();
+  }));
+  if (!any) return absl::OkStatus();
   bool requeued = false;
   absl::Status s = store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
@@ -779,6 +800,7 @@ absl::Status JobManager::ReapLapsedLeases() {
                                            {"error", std::string("cancelled; the worker was lost")}}));
         RETURN_IF_ERROR(Emit(txn, &hub_, r.id,
                              StateEvent(Job::CANCELLED, "cancelled; the worker was lost")));
+        RETURN_IF_ERROR(SettleFollowers(txn, r.id, Job::CANCELLED));
       } else if (r.attempts >= options_.max_attempts) {
         std::string why = absl::StrCat("lease lapsed on attempt ", r.attempts, " of ",
                                        options_.max_attempts, " (worker ", r.worker, " lost)");
@@ -789,6 +811,7 @@ absl::Status JobManager::ReapLapsedLeases() {
              {"end_time_us", now},
              {"error", why}}));
         RETURN_IF_ERROR(Emit(txn, &hub_, r.id, StateEvent(Job::FAILED, why)));
+        RETURN_IF_ERROR(SettleFollowers(txn, r.id, Job::FAILED));
       } else {
         RETURN_IF_ERROR(job_store::Update(db, r.id,
                                           {{"state", static_cast<int64_t>(Job::QUEUED)},
@@ -806,6 +829,39 @@ absl::Status JobManager::ReapLapsedLeases() {
   });
   if (requeued) NotifyWork();
   return s;
+}
+
+absl::Status JobManager::SettleFollowers(Txn& txn, const std::string& leader, Job::State state) {
+  Db& db = txn.db();
+  ASSIGN_OR_RETURN(std::vector<std::string> followers, job_store::Followers(db, leader));
+  if (followers.empty()) return absl::OkStatus();
+  const int64_t now = NowMicros();
+  for (const std::string& id : followers) {
+    if (state == Job::SUCCEEDED) {
+      RETURN_IF_ERROR(job_store::CopyResult(db, leader, id));
+      RETURN_IF_ERROR(job_store::Update(db, id,
+                                        {{"state", static_cast<int64_t>(Job::SUCCEEDED)},
+                                         {"cached", int64_t{1}},
+                                         {"cached_from", leader},
+                                         {"follows", std::string()},
+                                         {"start_time_us", now},
+                                         {"end_time_us", now}}));
+      RETURN_IF_ERROR(Emit(txn, &hub_, id,
+                           StateEvent(Job::SUCCEEDED,
+                                      absl::StrCat("cached: result of the identical job ", leader))));
+      ++cached_;
+    } else {
+      RETURN_IF_ERROR(job_store::Update(db, id, {{"follows", std::string()}}));
+      RETURN_IF_ERROR(Emit(
+          txn, &hub_, id,
+          StateEvent(Job::QUEUED,
+                     absl::StrCat("the identical job ", leader, " ended ",
+                                  state == Job::STATE_UNSPECIFIED ? "DELETED" : Job::State_Name(state),
+                                  "; this one runs itself"))));
+    }
+  }
+  if (state != Job::SUCCEEDED) txn.OnCommit([this] { NotifyWork(); });
+  return absl::OkStatus();
 }
 
 void JobManager::BeginDrain() {
@@ -846,6 +902,7 @@ absl::Status JobManager::RequeueRunning(const std::string& why) {
            {"simulated_time_s", 0.0}}));
       RETURN_IF_ERROR(Emit(txn, &hub_, r.id,
                            StateEvent(r.cancel_requested ? Job::CANCELLED : Job::QUEUED, why)));
+      if (r.cancel_requested) RETURN_IF_ERROR(SettleFollowers(txn, r.id, Job::CANCELLED));
     }
     return absl::OkStatus();
   });

@@ -157,6 +157,10 @@ class JobManager {
     LeaseCallback done;
   };
   absl::StatusOr<v1::LeaseJobResponse> TryLease(const v1::LeaseJobRequest& request);
+  // Inside the transaction that ended `leader` (state final, or
+  // STATE_UNSPECIFIED when it is deleted): its followers take its result
+  // when it SUCCEEDED, else they are released to run themselves.
+  absl::Status SettleFollowers(Txn& txn, const std::string& leader, v1::Job::State state);
   void DispatchLoop();
   void NotifyWork();
   void SawWorker(const std::string& worker_id);

@@ -68,7 +68,7 @@ absl::Status Insert(Db& db, const NewJob& job) {
   ASSIGN_OR_RETURN(
       Stmt stmt,
       db.Prepare("INSERT INTO jobs (id, request_id, state, scene, scene_hash, solver_version, "
-                 "create_time_us, cached, cached_from) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+                 "create_time_us, cached, cached_from, follows) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
   stmt.Bind(1, job.id)
       .Bind(2, job.request_id)
       .Bind(3, static_cast<int64_t>(job.state))
@@ -77,7 +77,8 @@ absl::Status Insert(Db& db, const NewJob& job) {
       .Bind(6, job.solver_version)
       .Bind(7, job.create_time_us)
       .Bind(8, static_cast<int64_t>(job.cached_from.empty() ? 0 : 1))
-      .Bind(9, job.cached_from);
+      .Bind(9, job.cached_from)
+      .Bind(10, job.follows);
   RETURN_IF_ERROR(stmt.Exec());
   for (const auto& [key, value] : job.labels) {
     ASSIGN_OR_RETURN(Stmt label,
@@ -185,13 +186,41 @@ absl::StatusOr<std::string> LoadSceneBytes(Db& db, const std::string& id) {
 
 absl::StatusOr<std::optional<std::string>> OldestQueued(Db& db) {
   ASSIGN_OR_RETURN(Stmt stmt,
-                   db.Prepare("SELECT id FROM jobs WHERE state = ? ORDER BY seq LIMIT 1"));
+                   db.Prepare("SELECT id FROM jobs WHERE state = ? AND follows = '' "
+                              "ORDER BY seq LIMIT 1"));
   stmt.Bind(1, static_cast<int64_t>(v1::Job::QUEUED));
   ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return std::optional<std::string>();
   std::string id = stmt.Text(0);
   RETURN_IF_ERROR(stmt.Exec());
   return std::optional<std::string>(id);
+}
+
+absl::StatusOr<std::optional<std::string>> FindActiveByHash(Db& db, const std::string& hash) {
+  ASSIGN_OR_RETURN(Stmt stmt,
+                   db.Prepare("SELECT id FROM jobs WHERE scene_hash = ? AND state IN (?, ?) AND "
+                              "follows = '' ORDER BY seq LIMIT 1"));
+  stmt.Bind(1, hash)
+      .Bind(2, static_cast<int64_t>(v1::Job::QUEUED))
+      .Bind(3, static_cast<int64_t>(v1::Job::RUNNING));
+  ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) return std::optional<std::string>();
+  std::string id = stmt.Text(0);
+  RETURN_IF_ERROR(stmt.Exec());
+  return std::optional<std::string>(id);
+}
+
+absl::StatusOr<std::vector<std::string>> Followers(Db& db, const std::string& leader) {
+  ASSIGN_OR_RETURN(Stmt stmt, db.Prepare("SELECT id FROM jobs WHERE follows = ? AND state = ? "
+                                         "ORDER BY seq"));
+  stmt.Bind(1, leader).Bind(2, static_cast<int64_t>(v1::Job::QUEUED));
+  std::vector<std::string> ids;
+  while (true) {
+    ASSIGN_OR_RETURN(bool row, stmt.Step());
+    if (!row) break;
+    ids.push_back(stmt.Text(0));
+  }
+  return ids;
 }
 
 absl::StatusOr<std::vector<LeaseRow>> RunningLeases(Db& db) {

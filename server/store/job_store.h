@@ -44,6 +44,8 @@ struct NewJob {
   int64_t create_time_us = 0;
   // A cached job: a copy of this finished job's result.
   std::string cached_from;
+  // A follower: waits (QUEUED, never leased) for this identical job.
+  std::string follows;
 };
 
 struct JobFilter {
@@ -71,7 +73,12 @@ absl::StatusOr<std::vector<v1::Job>> List(Db& db, const JobFilter& filter, bool 
                                           int64_t* last_seq);
 absl::StatusOr<LeaseRow> LoadLease(Db& db, const std::string& id);
 absl::StatusOr<std::string> LoadSceneBytes(Db& db, const std::string& id);
+// The oldest QUEUED job that is not waiting for an identical one.
 absl::StatusOr<std::optional<std::string>> OldestQueued(Db& db);
+// The oldest QUEUED or RUNNING job with this hash that runs itself.
+absl::StatusOr<std::optional<std::string>> FindActiveByHash(Db& db, const std::string& hash);
+// QUEUED jobs waiting for `leader`.
+absl::StatusOr<std::vector<std::string>> Followers(Db& db, const std::string& leader);
 absl::StatusOr<std::vector<LeaseRow>> RunningLeases(Db& db);
 // The next fencing token (global, increasing, survives restarts).
 absl::StatusOr<int64_t> NextToken(Db& db);

@@ -76,6 +76,12 @@ CREATE TABLE counters (
 ) WITHOUT ROWID;
 INSERT INTO counters(name, value) VALUES ('lease_token', 0);
 )sql",
+      // 2: a job submitted while an identical one is queued or running waits
+      // for that one's result instead of running again.
+      R"sql(
+ALTER TABLE jobs ADD COLUMN follows TEXT NOT NULL DEFAULT '';
+CREATE INDEX jobs_by_follows ON jobs(follows) WHERE follows <> '';
+)sql",
   };
   return kMigrations;
 }

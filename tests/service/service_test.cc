@@ -415,6 +415,46 @@ TEST_F(ServiceTest, IdenticalSceneIsServedFromTheStoreUnlessForced) {
             Comparable(a.summary()).SerializeAsString());
 }
 
+// Optimisers re-evaluate the same point while it still runs: the second
+// submission waits for the first one's result instead of running again.
+TEST_F(ServiceTest, IdenticalSceneSubmittedWhileRunningWaitsForTheFirst) {
+  StartServer(2);
+  const v1::Scene scene = LongScene(3e-3);
+  Job a = SubmitOk(scene);
+  Job b = SubmitOk(scene);
+  EXPECT_EQ(b.state(), Job::QUEUED);
+  Job ad = WaitFinal(a.id()), bd = WaitFinal(b.id());
+  ASSERT_EQ(ad.state(), Job::SUCCEEDED) << ad.error();
+  ASSERT_EQ(bd.state(), Job::SUCCEEDED) << bd.error();
+  EXPECT_FALSE(ad.cached());
+  EXPECT_TRUE(bd.cached());
+  EXPECT_EQ(bd.attempts(), 0);  // never ran
+  EXPECT_EQ(GetResult(a.id()).summary().SerializeAsString(),
+            GetResult(b.id()).summary().SerializeAsString());
+  EXPECT_EQ(GetSeries(a.id()).values, GetSeries(b.id()).values);
+
+  // A leader that ends without a result releases its follower to run.
+  const v1::Scene long_scene = LongScene(0.2);
+  Job c = SubmitOk(long_scene);
+  Job d = SubmitOk(long_scene);
+  WaitProgress(c.id());
+  auto cancel = [&](const std::string& id) {
+    v1::CancelJobRequest req;
+    req.set_id(id);
+    Job resp;
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(jobs_->CancelJob(&ctx, req, &resp).ok());
+  };
+  cancel(c.id());
+  EXPECT_EQ(WaitFinal(c.id()).state(), Job::CANCELLED);
+  WaitProgress(d.id());
+  cancel(d.id());
+  Job dd = WaitFinal(d.id());
+  EXPECT_EQ(dd.state(), Job::CANCELLED);
+  EXPECT_EQ(dd.attempts(), 1);
+  EXPECT_FALSE(dd.cached());
+}
+
 TEST_F(ServiceTest, RetryWithTheSameRequestIdReturnsTheSameJob) {
   StartServer(0);
   std::vector<std::string> ids(6);

@@ -13,6 +13,7 @@
 #include "proto_convert/scene_convert.h"
 #include "server/common/status_macros.h"
 #include "server/store/job_store.h"
+#include "spdlog/spdlog.h"
 
 namespace laminate::server {
 namespace {
@@ -294,7 +295,16 @@ absl::StatusOr<Job> JobManager::Submit(const v1::SubmitJobRequest& request) {
     ASSIGN_OR_RETURN(result, job_store::Load(db, job.id, true));
     return absl::OkStatus();
   });
-  if (!s.ok()) return s;
+  if (!s.ok()) {
+    spdlog::warn("event=submit_failed request_id=\"{}\" error=\"{}\"", request.request_id(),
+                 s.ToString());
+    return s;
+  }
+  if (queued || was_cached) {
+    spdlog::info("event=job_submitted job={} request_id=\"{}\" hash={} state={} follows={}",
+                 result.id(), result.request_id(), result.scene_hash().substr(0, 12),
+                 Job::State_Name(result.state()), job.follows.empty() ? "-" : job.follows);
+  }
   if (queued || was_cached) ++submitted_;
   if (was_cached) ++cached_;
   if (queued) NotifyWork();
@@ -347,6 +357,7 @@ absl::StatusOr<v1::ListJobsResponse> JobManager::List(const v1::ListJobsRequest&
 
 absl::StatusOr<Job> JobManager::Cancel(const std::string& id) {
   Job result;
+  spdlog::info("event=job_cancel job={}", id);
   RETURN_IF_ERROR(store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
     ASSIGN_OR_RETURN(LeaseRow row, job_store::LoadLease(db, id));
@@ -553,6 +564,14 @@ absl::StatusOr<v1::LeaseJobResponse> JobManager::TryLease(const v1::LeaseJobRequ
     }
     return absl::OkStatus();
   }));
+  if (response.has_lease()) {
+    spdlog::info("event=job_leased job={} attempt={} token={} worker={}", response.lease().job_id(),
+                 response.lease().attempt(), response.lease().token(), request.worker_id());
+    if (!options_.solver_version.empty() && request.solver_version() != options_.solver_version) {
+      spdlog::warn("event=solver_version_mismatch worker={} worker_version=\"{}\" server_version=\"{}\"",
+                   request.worker_id(), request.solver_version(), options_.solver_version);
+    }
+  }
   return response;
 }
 
@@ -769,6 +788,10 @@ absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJ
     return absl::OkStatus();
   }));
   if (finished_now) {
+    spdlog::info("event=job_finished job={} state={} worker={} run_s={:.3f} rows={} reason=\"{}\"",
+                 request.job_id(), Job::State_Name(response.state()), request.worker_id(),
+                 run_seconds, request.series_rows(),
+                 request.has_summary() ? request.summary().stop_reason() : request.error());
     ++completed_;
     if (run_seconds >= 0) run_seconds_.Record(run_seconds);
   }
@@ -793,6 +816,8 @@ absl::Status JobManager::ReapLapsedLeases() {
     for (const LeaseRow& r : rows) {
       if (r.deadline_us >= now) continue;
       ++lapsed_;
+      spdlog::warn("event=lease_lapsed job={} attempt={} worker={} cancel_requested={}", r.id,
+                   r.attempts, r.worker, r.cancel_requested);
       if (r.cancel_requested) {
         RETURN_IF_ERROR(job_store::Update(db, r.id,
                                           {{"state", static_cast<int64_t>(Job::CANCELLED)},
@@ -893,6 +918,7 @@ absl::Status JobManager::RequeueRunning(const std::string& why) {
     Db& db = txn.db();
     ASSIGN_OR_RETURN(std::vector<LeaseRow> rows, job_store::RunningLeases(db));
     for (const LeaseRow& r : rows) {
+      spdlog::warn("event=job_requeued job={} attempt={} reason=\"{}\"", r.id, r.attempts, why);
       RETURN_IF_ERROR(job_store::Update(
           db, r.id,
           {{"state", static_cast<int64_t>(r.cancel_requested ? Job::CANCELLED : Job::QUEUED)},

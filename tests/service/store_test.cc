@@ -145,3 +145,38 @@ TEST(StoreTest, EventsGetGaplessSequencesAndTokensIncrease) {
 
 }  // namespace
 }  // namespace laminate::server
+
+namespace laminate::server {
+namespace {
+
+// A database written by schema version 1 opens, migrates and keeps its jobs.
+TEST(StoreTest, MigratesAVersionOneDatabase) {
+  testing::TempDir dir;
+  const std::string path = dir.path() + "/v1.db";
+  {
+    auto db = Db::Open(path, false);
+    ASSERT_TRUE(db.ok());
+    ASSERT_TRUE((*db)->ExecScript("CREATE TABLE schema_version (version INTEGER NOT NULL);").ok());
+    ASSERT_TRUE((*db)->ExecScript(SchemaMigrations()[0]).ok());
+    ASSERT_TRUE((*db)
+                    ->ExecScript("INSERT INTO schema_version(version) VALUES (1);"
+                                 "INSERT INTO jobs (id, state, scene, scene_hash, create_time_us) "
+                                 "VALUES ('old', 1, x'', 'h', 1);")
+                    .ok());
+  }
+  auto store = Store::Open({.path = path});
+  ASSERT_TRUE(store.ok()) << store.status();
+  EXPECT_EQ((*store)->schema_version(), 2);
+  std::optional<std::string> next;
+  ASSERT_TRUE((*store)->Read([&](Db& db) -> absl::Status {
+    auto r = job_store::OldestQueued(db);
+    if (!r.ok()) return r.status();
+    next = *r;
+    return absl::OkStatus();
+  }).ok());
+  EXPECT_EQ(next, std::optional<std::string>("old"));
+  EXPECT_EQ(*(*store)->IntegrityCheck(), "ok");
+}
+
+}  // namespace
+}  // namespace laminate::server

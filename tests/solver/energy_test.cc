@@ -58,15 +58,22 @@ SheetRun RunSheet(double v0, double safety) {
   EXPECT_DOUBLE_EQ(sum.ledger.EnergyIn(), out.e0);  // no external work
   const std::vector<double> resid = Column(out.r.series, "residual_j");
   const std::vector<double> elastic = Column(out.r.series, "elastic_stored_j");
-  const std::vector<double> kin = Column(out.r.series, "target_kinetic_j");
+  const TimeSeries& ser = out.r.series;
   EXPECT_GT(resid.size(), 100u);
   for (size_t i = 0; i < resid.size(); ++i) {
+    // The columns add up: every *_j column is a destination of the energy
+    // put in (initial kinetic + external work), the residual included.
+    double booked = 0;
+    for (size_t c = 0; c < ser.columns.size(); ++c) {
+      const std::string& name = ser.columns[c];
+      if (name.size() < 2 || name.compare(name.size() - 2, 2, "_j") != 0) continue;
+      booked += name == "external_work_j" ? -ser.at(i, c) : ser.at(i, c);
+    }
+    if (std::isfinite(resid[i])) EXPECT_NEAR(booked, out.e0, 1e-9 * out.e0) << "row " << i;
     const double rel = std::abs(resid[i]) / out.e0;
     if (rel > out.worst) out.worst = rel, out.worst_row = i;
     if (i + 1 < resid.size()) out.worst_but_last = std::max(out.worst_but_last, rel);
     out.e_max = std::max(out.e_max, elastic[i]);
-    // The columns add up (no other terms are active).
-    if (std::isfinite(resid[i])) EXPECT_NEAR(kin[i] + elastic[i] + resid[i], out.e0, 1e-9 * out.e0) << "row " << i;
   }
   std::printf("[energy] elastic sheet v0 %.0f m/s, safety %.2f: %s, steps %lld, E0 %.4g J, max stored "
               "%.3f E0, max |residual| %.3g E0 at row %zu of %zu (t = %.4g s); without the final "
@@ -77,9 +84,12 @@ SheetRun RunSheet(double v0, double safety) {
   return out;
 }
 
-// As specified: ~1 % strain, default step. KNOWN FAILURE today: at 0.9 x
-// the run blows up, at 0.5 x the worst row is 1.4e-4 (see time_step_test.cc DefaultStepKeepsLedgerOfSlackNetwork: the
-// tension-only elements go slack each time the sheet passes through flat).
+// As specified: ~1 % strain, default step. KNOWN FAILURE: with safety 0.9
+// (the first default) the run blew up (time_step_test.cc
+// DefaultStepKeepsLedgerOfSlackNetwork: the tension-only elements go slack
+// each time the sheet passes through flat); at 0.5 x with the artificial
+// viscosity (solver 4e931ef) every sampled row is within 6.2e-5, but the
+// final row is 1.08e-4: the final-row stagger bug described below.
 TEST(EnergyTest, ElasticSheetFreeVibrationLedgerCloses) {
   const SheetRun s = RunSheet(150.0, Controls{}.time_step_safety);
   ::testing::Test::RecordProperty("max_relative_residual", std::to_string(s.worst));
@@ -100,7 +110,7 @@ TEST(EnergyTest, ElasticSheetLedgerClosesAtSmallStep) {
   EXPECT_LT(s.worst, 1e-4);
 }
 
-// KNOWN FAILURE today (ledger bug): at a smaller amplitude (0.25 % strain)
+// KNOWN FAILURE (ledger bug): at a smaller amplitude (0.25 % strain)
 // the default step is stable and every sampled row closes to ~3e-5, but the
 // final row (LedgerSampler::Direct in simulation.cc: the kinetic energy at
 // the last HALF step paired with the stored energy at t_end, instead of the
@@ -125,11 +135,12 @@ TEST(EnergyTest, ElasticSheetSmallAmplitudeEveryRowCloses) {
 
 class PublishedEnergyTest : public ::testing::TestWithParam<double> {};
 
-// KNOWN FAILURE today: at the default step the ledger goes off after the
-// first fibre failures and delamination (energy is created; see
-// time_step_test.cc DefaultStepKeepsLedgerOfSlackNetwork for the mechanism).
-// At 0.9 x both runs stop UNSTABLE at 5 % near 140 us; at 0.5 x, 100 m/s
-// still stops UNSTABLE (400 us) and 400 m/s ends at 1.2 %.
+// The ledger goes off after the first fibre failures and delamination
+// (energy is created; see time_step_test.cc DefaultStepKeepsLedgerOfSlack-
+// Network for the mechanism). History: at 0.9 x both runs stopped UNSTABLE
+// at 5 % near 140 us. KNOWN FAILURE at solver 4e931ef (0.5 x, artificial
+// viscosity, resin failure, f = 2): 100 m/s ends PERFORATED with 1.8 %
+// (the residual before the first failure is 1.7e-5); 400 m/s passes (0.03 %).
 TEST_P(PublishedEnergyTest, LedgerClosesWithinOnePercent) {
   const double v = GetParam();
   const RunResult r = RunScene(PublishedScene(v));
@@ -163,7 +174,7 @@ TEST_P(PublishedEnergyTest, LedgerClosesWithinOnePercent) {
 }
 
 // Control: the same scene at 0.25 x the limit keeps the ledger within 1 %
-// over the first 300 us (measured: 0.30 % at 100 m/s, 0.04 % at 400 m/s), so
+// over the first 300 us (measured: 0.55 % at 100 m/s, 7e-5 at 400 m/s), so
 // the ledger's bookkeeping is sound and the failure above is the step.
 // Cost: ~10 s for both velocities (quarter model, 9600 steps each).
 TEST_P(PublishedEnergyTest, LedgerClosesAtAQuarterOfTheLimit) {

@@ -64,14 +64,12 @@ TEST(OutcomeTest, FarBelowBallisticLimitDefeated) {
 TEST(OutcomeTest, WellAboveBallisticLimitPerforated) {
   const RunResult& r = PublishedRun(400.0);
   const Summary& s = r.summary;
-  // KNOWN FAILURE today (0.5 x step): the run ends at the time limit with
-  // the sphere still touching nodes 650 us after impact, having lost 68-84 J
-  // (published fit, SPEC eq. 12: ~10 J, V_r ~ 393 m/s). The impact ply's
-  // centre node rides the sphere's pole to z = 0.24 m (max deflection =
-  // projectile z + R): a node on the axis cannot slide off a frictionless
-  // sphere, and the resin elements holding it never fail (Kraton strength 0
-  // in the published scene, although SPEC §3 gives 1300 % elongation at
-  // break), so the quiet-contact perforation rule never fires.
+  // With the paper's literal reading (resin never fails, PublishedScene(v,
+  // sym, true)) this run never perforated: the impact ply's centre node rode
+  // the sphere's pole to z = 0.24 m (a node on the axis cannot slide off a
+  // frictionless sphere and the resin holding it never failed), absorbing
+  // 68-119 J instead of SPEC eq. 12's ~10 J. The default model (resin fails
+  // at 1300 %) perforates: measured V_r 390.3 m/s (eq. 12: ~393 m/s).
   EXPECT_EQ(s.outcome, Outcome::kPerforated)
       << s.stop_reason << "; residual " << s.residual_velocity_m_s << " m/s, absorbed "
       << s.energy_absorbed_j << " J (SPEC eq. 12 gives ~10 J at 280 J); max deflection " << s.max_deflection_m << " m";

@@ -30,23 +30,31 @@ inline Material SpectraFibre() {
   return m;
 }
 
-inline Material KratonResin() {
+// Kraton D1107. The project's default model (README, examples/
+// spectra_shield.json) lets it fail at its 1300 % elongation at break
+// (21.4 MPa x 13 = 278.2 MPa); the literal paper never fails it (0).
+inline Material KratonResin(bool literal = false) {
   Material m;
   m.name = "kraton_d1107";
   m.law = Law::kElastic;
   m.elastic_modulus_pa = 21.4e6;
-  m.strength_pa = 0.0;
+  m.strength_pa = literal ? 0.0 : 278.2e6;
   m.density_kg_m3 = 920.0;
   return m;
 }
 
 // The published target (SPEC §3, examples/spectra_shield.json): two UD plies
 // [0/90], bonded at 84 MPa, 110 x 120 mm clamped on the x edges, 9.5 mm 3.5 g
-// sphere; quarter model unless told otherwise.
-inline Scene PublishedScene(double velocity_m_s, Symmetry symmetry = Symmetry::kQuarter) {
+// sphere; quarter model unless told otherwise. As the example file: the
+// project's default model (resin fails at its elongation at break, eq. (8)
+// read with f = 2); `literal`: the paper as printed (resin never fails,
+// f = 1). Controls are the solver defaults (scene.h).
+inline Scene PublishedScene(double velocity_m_s, Symmetry symmetry = Symmetry::kQuarter,
+                            bool literal = false) {
   Scene s;
   s.name = "spectra shield";
-  s.materials = {SpectraFibre(), KratonResin()};
+  s.materials = {SpectraFibre(), KratonResin(literal)};
+  s.model.bond_break_factor = literal ? 1.0 : 2.0;
   for (bool along_x : {true, false}) {
     Ply p;
     p.kind = PlyKind::kUnidirectional;

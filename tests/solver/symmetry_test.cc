@@ -77,10 +77,13 @@ TEST(SymmetryTest, QuarterHalfFullAgree) {
   EXPECT_GT(compared, 10);
   for (int k = 1; k < 3; ++k) EXPECT_EQ(r[k].summary.outcome, r[0].summary.outcome) << names[k];
   EXPECT_LE(spread, 0.005);
-  // KNOWN FAILURE today: the models part company within the first microsecond
-  // (4.7e-4 relative in velocity before the first failure at 300 m/s, 1.5 %
-  // in residual velocity at 100 us); FullModelMirrorTest below shows the full model is not mirror
-  // symmetric itself once bonds break (inter-ply contact).
+  // KNOWN FAILURE (solver 4e931ef, default model): 1.51e-9 relative in
+  // velocity just before the first failure (29.5 us): the difference grows
+  // smoothly from 1e-15 at 9 us to 1e-9 at 28 us with no failure or debond
+  // in between (round-off amplified, seeded among others by the FULL grid:
+  // FullModelCoordinatesAreMirrorExact). Residual spread 0.05 %. With the
+  // literal reading (f = 1, bonds break at once) it was 4.7e-4 before the
+  // first failure and 1.5 % in residual velocity (FullModelMirrorTest).
   // The impact actually slowed the sphere (a meaningful residual).
   EXPECT_LT(vmax, v);
 }
@@ -103,8 +106,10 @@ void MirrorDifference(const PlySnapshot& p, double* dx, double* dy) {
 // The FULL model must itself be mirror symmetric about x = 0 and y = 0 (the
 // scene is). Localises the disagreement above. Cost ~0.6 s per case (5 us).
 //  - one ply, or two plies with unbreakable bonds: symmetric to 1e-13;
-//  - KNOWN FAILURE: the published two plies, whose bonds break at once
-//    (delta_debond = sigma_D (L dt)^2 / m = 1.1 um at 0.5 x the limit): at
+//  - the published scene with the default model (f = 2 in eq. 8): no bond
+//    breaks in the first 5 us, symmetric to 1e-14;
+//  - KNOWN FAILURE: the literal published reading (f = 1), whose bonds break
+//    at once (delta_debond = sigma_D (L dt)^2 / m = 1.1 um at 0.5 x): at
 //    step 26 exactly ONE of the four equivalent diagonal bonds, at (-1,-1)
 //    elements from the centre, breaks, and from there the field is
 //    asymmetric (0.3-0.6 % of max uz at 1 us, up to 9 % at 5 us);
@@ -117,7 +122,7 @@ void MirrorDifference(const PlySnapshot& p, double* dx, double* dy) {
 // for coincident plies) turn ulp differences into different events.
 struct MirrorCase {
   const char* name;
-  bool single_ply, unbreakable, contact_only;
+  bool single_ply, unbreakable, contact_only, literal;
 };
 
 void PrintTo(const MirrorCase& c, std::ostream* os) { *os << c.name; }
@@ -126,7 +131,7 @@ class FullModelMirrorTest : public ::testing::TestWithParam<MirrorCase> {};
 
 TEST_P(FullModelMirrorTest, DeflectionFieldIsMirrorSymmetric) {
   const MirrorCase c = GetParam();
-  Scene s = PublishedScene(300.0, Symmetry::kFull);
+  Scene s = PublishedScene(300.0, Symmetry::kFull, c.literal);
   if (c.single_ply) s.plies.resize(1), s.interfaces.clear();
   if (c.unbreakable) s.interfaces[0].bond_strength_pa = 1e15;
   if (c.contact_only) s.interfaces[0].kind = InterfaceKind::kContactOnly;
@@ -149,10 +154,11 @@ TEST_P(FullModelMirrorTest, DeflectionFieldIsMirrorSymmetric) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, FullModelMirrorTest,
-    ::testing::Values(MirrorCase{"single_ply", true, false, false},
-                      MirrorCase{"unbreakable_bonds", false, true, false},
-                      MirrorCase{"published", false, false, false},
-                      MirrorCase{"contact_only", false, false, true}),
+    ::testing::Values(MirrorCase{"single_ply", true, false, false, false},
+                      MirrorCase{"unbreakable_bonds", false, true, false, false},
+                      MirrorCase{"published", false, false, false, false},
+                      MirrorCase{"published_literal", false, false, false, true},
+                      MirrorCase{"contact_only", false, false, true, false}),
     [](const ::testing::TestParamInfo<MirrorCase>& i) { return std::string(i.param.name); });
 
 // The reference grid of a FULL model must be exactly mirror symmetric, or

@@ -164,9 +164,10 @@ double ChainGrowth(double factor, bool tension_only, int steps) {
 // the limit of the LINEAR network. Tension-only elements at zero pretension
 // switch between slack (0) and taut (k) every few steps when the high modes
 // are excited, and central differences on that switched system create
-// energy well below the linear limit: at 0.9 x (the default when this was
-// written) the in-plane noise on an unstressed sheet grows by ~1e300 x; at
-// 0.5 x the kinetic energy stays bounded but the ledger is off by ~70 %. The independent
+// energy well below the linear limit: at 0.9 x (the first default) the
+// in-plane noise on an unstressed sheet grows by ~1e300 x; at 0.5 x the
+// kinetic energy stays bounded but the ledger is off by 70 % (5.4 % with the
+// artificial viscosity of solver 2abc47a). The independent
 // 1-D chain above shows the same (linear springs stay bounded; tension-only
 // ones grow), so it is the step choice, not an assembly bug. It matters after
 // fibre failure and debonding, where recoiling fibres go slack: see

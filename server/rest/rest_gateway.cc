@@ -365,7 +365,12 @@ void RestGateway::Impl::Handle(const httplib::Request& http,
   HttpRequestView view;
   view.method = http.method;
   view.path = http.path;
-  view.query = &http.params;
+  // The URL's own query: httplib also fills `params` from a form-encoded
+  // body (curl -d sends one), which is JSON here, never parameters.
+  const size_t question = http.target.find('?');
+  if (question != std::string::npos) {
+    view.query_string = absl::string_view(http.target).substr(question + 1);
+  }
   view.body = http.body;
   view.accept = accept;
   view.last_event_id = last_event_id;

@@ -133,6 +133,49 @@ absl::Status ValidateJobId(absl::string_view id) {
   return absl::OkStatus();
 }
 
+absl::StatusOr<QueryParams> ParseQueryString(absl::string_view query) {
+  auto decode = [](absl::string_view text) -> absl::StatusOr<std::string> {
+    std::string out;
+    out.reserve(text.size());
+    for (size_t i = 0; i < text.size(); ++i) {
+      const char c = text[i];
+      if (c == '+') {
+        out.push_back(' ');
+      } else if (c == '%') {
+        auto hex = [](char h) {
+          if (h >= '0' && h <= '9') return h - '0';
+          if (h >= 'a' && h <= 'f') return h - 'a' + 10;
+          if (h >= 'A' && h <= 'F') return h - 'A' + 10;
+          return -1;
+        };
+        const int hi = i + 1 < text.size() ? hex(text[i + 1]) : -1;
+        const int lo = i + 2 < text.size() ? hex(text[i + 2]) : -1;
+        if (hi < 0 || lo < 0) {
+          return absl::InvalidArgumentError(
+              "query: bad percent escape (expected %XX)");
+        }
+        out.push_back(static_cast<char>(hi * 16 + lo));
+        i += 2;
+      } else {
+        out.push_back(c);
+      }
+    }
+    return out;
+  };
+  QueryParams params;
+  for (absl::string_view part : absl::StrSplit(query, '&', absl::SkipEmpty())) {
+    const size_t eq = part.find('=');
+    absl::StatusOr<std::string> key = decode(part.substr(0, eq));
+    if (!key.ok()) return key.status();
+    absl::StatusOr<std::string> value =
+        decode(eq == absl::string_view::npos ? absl::string_view()
+                                             : part.substr(eq + 1));
+    if (!value.ok()) return value.status();
+    params.emplace(*std::move(key), *std::move(value));
+  }
+  return params;
+}
+
 absl::StatusOr<RestRequest> MatchRoute(absl::string_view method,
                                        absl::string_view path) {
   const bool get = IsGet(method);
@@ -367,8 +410,13 @@ absl::StatusOr<laminate::v1::WatchJobRequest> ParseWatchQuery(
 }
 
 absl::StatusOr<RestRequest> ParseRestRequest(const HttpRequestView& http) {
-  static const QueryParams kNoQuery;
-  const QueryParams& query = http.query != nullptr ? *http.query : kNoQuery;
+  QueryParams parsed_query;
+  if (http.query == nullptr) {
+    absl::StatusOr<QueryParams> q = ParseQueryString(http.query_string);
+    if (!q.ok()) return q.status();
+    parsed_query = *std::move(q);
+  }
+  const QueryParams& query = http.query != nullptr ? *http.query : parsed_query;
   absl::StatusOr<RestRequest> routed = MatchRoute(http.method, http.path);
   if (!routed.ok()) return routed.status();
   RestRequest request = *std::move(routed);

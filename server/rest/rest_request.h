@@ -54,7 +54,10 @@ struct RestRequest {
 struct HttpRequestView {
   absl::string_view method;  // "GET", "POST", ...
   absl::string_view path;    // decoded, without the query string
-  const QueryParams* query = nullptr;  // null: no query
+  // The decoded query, or null to parse `query_string` (the raw text after
+  // '?', percent-encoded) instead.
+  const QueryParams* query = nullptr;
+  absl::string_view query_string;
   absl::string_view body;
   absl::string_view accept;         // Accept header ("" if absent)
   absl::string_view last_event_id;  // Last-Event-ID header ("" if absent)
@@ -64,6 +67,11 @@ struct HttpRequestView {
 // NOT_FOUND for an unknown path, INVALID_ARGUMENT naming the bad parameter or
 // field (the gateway turns them into 404 / 400).
 absl::StatusOr<RestRequest> ParseRestRequest(const HttpRequestView& request);
+
+// "a=1&b=x%20y&flag" -> {a: 1, b: "x y", flag: ""}; '+' is a space. A bad
+// percent escape is INVALID_ARGUMENT. (The query of the URL only: a
+// form-encoded body is never read as parameters.)
+absl::StatusOr<QueryParams> ParseQueryString(absl::string_view query);
 
 // Routing alone: fills route, job_id and (for kMethodNotAllowed) allow.
 absl::StatusOr<RestRequest> MatchRoute(absl::string_view method,

@@ -207,6 +207,19 @@ TEST_F(RestGatewayTest, UnknownFieldIs400NamingIt) {
   EXPECT_EQ(fake().submit_calls(), 0);  // rejected at the edge
 }
 
+TEST_F(RestGatewayTest, FormContentTypeBodyIsStillJson) {
+  // curl -d sends application/x-www-form-urlencoded.
+  auto res = http_->Post("/v1/jobs", R"({"scene": {"name": "s"}})",
+                         "application/x-www-form-urlencoded");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200) << res->body;
+  res = http_->Post("/v1/jobs", R"({"scene": {"bogus": 1}})",
+                    "application/x-www-form-urlencoded");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 400);
+  EXPECT_THAT(ParseError(res->body).message, HasSubstr("bogus"));
+}
+
 TEST_F(RestGatewayTest, MalformedAndEmptyBodiesAre400) {
   for (const char* body : {"", "{", "[1]", R"({"labels": 3})"}) {
     auto res = http_->Post("/v1/jobs", body, "application/json");

@@ -1,6 +1,7 @@
 // Pure tests of the REST request translation and the status mapping.
 #include "server/rest/rest_request.h"
 
+#include <iterator>
 #include <string>
 
 #include "gmock/gmock.h"
@@ -262,6 +263,38 @@ TEST(ParseRestRequestTest, BuildsTheMessageOfEachRoute) {
   EXPECT_FALSE(Parse("POST", "/v1/jobs/j1:cancel", {{"x", "1"}}).ok());
   EXPECT_FALSE(Parse("POST", "/v1/jobs", {}, "").ok());
   EXPECT_EQ(Parse("GET", "/nope").status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST(QueryStringTest, SplitsAndDecodes) {
+  auto q = ParseQueryString("a=1&b=x%20y+z&flag&&label=k%3Dv&label=k2=v2&e=");
+  ASSERT_TRUE(q.ok()) << q.status();
+  EXPECT_EQ(q->size(), 6u);
+  EXPECT_EQ(q->find("a")->second, "1");
+  EXPECT_EQ(q->find("b")->second, "x y z");
+  EXPECT_EQ(q->find("flag")->second, "");
+  EXPECT_EQ(q->find("e")->second, "");
+  auto labels = q->equal_range("label");
+  ASSERT_EQ(std::distance(labels.first, labels.second), 2);
+  EXPECT_EQ(labels.first->second, "k=v");
+  EXPECT_EQ(std::next(labels.first)->second, "k2=v2");
+  EXPECT_TRUE(ParseQueryString("")->empty());
+  EXPECT_FALSE(ParseQueryString("a=%2").ok());
+  EXPECT_FALSE(ParseQueryString("a=%zz").ok());
+  EXPECT_FALSE(ParseQueryString("%").ok());
+}
+
+TEST(ParseRestRequestTest, RawQueryString) {
+  HttpRequestView view;
+  view.method = "GET";
+  view.path = "/v1/jobs";
+  view.query_string = "state=queued&label=a%3Db";
+  auto r = ParseRestRequest(view);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const auto& list = std::get<v1::ListJobsRequest>(r->message);
+  EXPECT_EQ(list.state(), Job::QUEUED);
+  EXPECT_EQ(list.labels(0), "a=b");
+  view.query_string = "state=%";
+  EXPECT_FALSE(ParseRestRequest(view).ok());
 }
 
 TEST(StatusMappingTest, GoogleRpcCodes) {

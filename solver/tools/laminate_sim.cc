@@ -71,11 +71,6 @@ void InstallStopHandlers() {
   sigaction(SIGTERM, &action, nullptr);
 }
 
-void RestoreDefaultHandlers() {
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
-}
-
 void PrintError(const std::string& message) {
   std::fprintf(stderr, "laminate-sim: %s\n", message.c_str());
 }
@@ -136,7 +131,9 @@ int Run(const Args& args) {
     }
   }
 
-  // 4. Run.
+  // 4. Run. From here a SIGINT/SIGTERM stops the run at its next progress
+  // frame and the outputs are still written; a second one kills.
+  InstallStopHandlers();
   solver::SimulationOptions options;
   options.threads = args.threads;
   absl::StatusOr<std::unique_ptr<solver::Simulation>> simulation =
@@ -146,11 +143,9 @@ int Run(const Args& args) {
                             simulation.status().ToString()));
     return absl::IsInvalidArgument(simulation.status()) ? kExitBadScene : kExitIo;
   }
-  InstallStopHandlers();
   ProgressObserver observer(&g_stop_requested, ::isatty(STDERR_FILENO) == 1);
   const solver::RunResult result = (*simulation)->Run(&observer);
   observer.Finish();
-  RestoreDefaultHandlers();
 
   // 5. Report.
   v1::RunSummary summary = convert::SummaryToProto(result.summary);

@@ -9,7 +9,10 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
 endif()
 
-option(LAMINATE_NATIVE "Tune for this machine's CPU (-march=native); the build runs where it is built" ON)
+# x86-64-v3 (AVX2): the solver's kernels use 256-bit vectors. Not native: on
+# AVX-512 machines that emits instructions valgrind (callgrind, used for
+# instruction counts in BENCHMARKS.md) cannot run. Empty: compiler default.
+set(LAMINATE_ARCH "x86-64-v3" CACHE STRING "-march= value for the build")
 set(LAMINATE_SANITIZE "" CACHE STRING "Build with a sanitizer: address (ASan+UBSan) or thread")
 option(LAMINATE_BUILD_SERVICE "Build the server, worker and client" ON)
 
@@ -18,8 +21,8 @@ option(LAMINATE_BUILD_SERVICE "Build the server, worker and client" ON)
 # -ffp-contract=off: a multiply-add is never fused behind our back, so scalar and
 # vector paths of one element give the same bits (determinism across threads).
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -fno-math-errno -ffp-contract=off)
-if(LAMINATE_NATIVE)
-  add_compile_options(-march=native)
+if(LAMINATE_ARCH)
+  add_compile_options(-march=${LAMINATE_ARCH})
 endif()
 if(LAMINATE_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -49,7 +49,7 @@ Scene ElasticSheet(int steps) {
   s.projectile.prescribed_velocity = true;
   s.controls.time_step_s = 2e-8;
   s.controls.end_time_s = steps * 2e-8;
-  s.controls.series_rows = 200;
+  s.controls.series_rows = std::max(2, steps / 50);  // a ledger sample every 50 steps
   return s;
 }
 
@@ -73,7 +73,7 @@ Scene Laminate(int steps) {
   s.interfaces = {Interface{}};
   s.controls.time_step_s = 2e-8;  // the same step as the sheet: cost per step compared
   s.controls.end_time_s = steps * 2e-8;
-  s.controls.series_rows = 200;
+  s.controls.series_rows = std::max(2, steps / 50);  // a ledger sample every 50 steps
   return s;
 }
 

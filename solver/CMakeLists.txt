@@ -3,7 +3,9 @@ file(GLOB LAMINATE_SOLVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(FILTER LAMINATE_SOLVER_SOURCES EXCLUDE REGEX "_test\\.cc$")
 add_library(laminate_solver STATIC ${LAMINATE_SOLVER_SOURCES})
 target_include_directories(laminate_solver PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_options(laminate_solver PRIVATE -O3 -fopenmp-simd)
+# -fno-trapping-math lets GCC turn the kernels' selects (tension only, slack,
+# failure) into blends; results are the same IEEE operations.
+target_compile_options(laminate_solver PRIVATE -O3 -fno-trapping-math)
 target_compile_definitions(laminate_solver PRIVATE LAMINATE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(laminate_solver PUBLIC absl::status absl::statusor absl::strings Eigen3::Eigen Threads::Threads)
 

@@ -34,19 +34,19 @@ void BondStage::Rows(std::vector<PlyState>& plies, BondedInterface& bi, int j0, 
   double* __restrict bvz = b.vz.data();
   const double* __restrict ma = a.mass.data();
   const double* __restrict mb = b.mass.data();
-  uint8_t* __restrict bonded = bi.bonded.data();
+  double* __restrict bonded = bi.bonded.data();
   for (int j = j0; j < j1; ++j) {
     int broke = 0;
     // Branch-free so that it vectorises: every pair is merged or kept by a
     // select; a breaking bond (rare) is flagged for the serial scan.
-#pragma omp simd reduction(| : broke)
+#pragma GCC ivdep
     for (int n = j * nx; n < (j + 1) * nx; ++n) {
       const double dx = bx[n] - ax[n], dy = by[n] - ay[n], dz = bz[n] - az[n];
-      const bool is_bonded = bonded[n] != 0;
+      const bool is_bonded = bonded[n] != 0.0;
       const bool breaks = is_bonded && (dz > 0.0 || both) && dx * dx + dy * dy + dz * dz > d2max;
       const bool merge = is_bonded && !breaks;
       broke |= static_cast<int>(breaks);
-      bonded[n] = static_cast<uint8_t>(merge);
+      bonded[n] = merge ? 1.0 : 0.0;
       const double w = ma[n] + mb[n];
       const double ca = ma[n] / w, cb = mb[n] / w;
       const double x = ca * ax[n] + cb * bx[n];
@@ -62,7 +62,7 @@ void BondStage::Rows(std::vector<PlyState>& plies, BondedInterface& bi, int j0, 
       avy[n] = merge ? vy : avy[n], bvy[n] = merge ? vy : bvy[n];
       avz[n] = merge ? vz : avz[n], bvz[n] = merge ? vz : bvz[n];
     }
-    bi.row_new_debond[j] = static_cast<uint8_t>(broke);
+    bi.row_new_debond[j] = broke != 0;
   }
 }
 
@@ -79,7 +79,7 @@ double BondStage::CorrectionLoss(
   for (const auto* list : corrections) {
     for (const VelocityCorrection& c : *list) {
       if (c.ply != bi.upper && c.ply != bi.upper + 1) continue;
-      if (!bi.bonded[c.node]) continue;
+      if (bi.bonded[c.node] == 0.0) continue;
       std::vector<double>& dst = c.ply == bi.upper ? ca_ : cb_;
       dst[3 * c.node] += c.dvx, dst[3 * c.node + 1] += c.dvy, dst[3 * c.node + 2] += c.dvz;
       touched_.push_back(c.node);
@@ -119,7 +119,7 @@ BondStepResult BondStage::Apply(
     bi.row_new_debond[j] = 0;
     // The new debonded nodes of this row, in index order (deterministic).
     for (int n = j * nx; n < (j + 1) * nx; ++n) {
-      if (bi.bonded[n] || bi.bond_area_m2[n] == 0.0) continue;
+      if (bi.bonded[n] != 0.0 || bi.bond_area_m2[n] == 0.0) continue;
       bi.debonded_nodes.push_back(n);
       bi.debonded_area_m2 += bi.bond_area_m2[n];
       bi.bond_area_m2[n] = 0.0;  // counted once

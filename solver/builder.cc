@@ -33,9 +33,10 @@ void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, doubl
     s.eps2.assign(s.count(), 0.0);
     if (s.exponential) s.eps_old.assign(s.count(), 0.0);
   }
-  // Artificial viscosity q rho c L on fibre (yarn) elements only; resin is
-  // 1e4 times softer and does not ring.
-  if (is_fibre && scene.controls.artificial_viscosity > 0) {
+  // Artificial viscosity q rho c L on fibre (yarn) elements that can fail:
+  // it is there for the ringing of snapped fibres. Resin is 1e4 times softer
+  // and does not ring; a network that cannot break pays nothing.
+  if (is_fibre && mat.strength_pa > 0 && scene.controls.artificial_viscosity > 0) {
     s.viscosity_pa_s = scene.controls.artificial_viscosity *
                        std::sqrt(s.modulus_pa * mat.density_kg_m3) * s.rest_length_m;
     if (s.eps_old.empty()) s.eps_old.assign(s.count(), 0.0);
@@ -163,7 +164,7 @@ absl::StatusOr<Model> BuildModel(const Scene& scene) {
     bi.row_new_debond.assign(ny, 0);
     if (si.kind == InterfaceKind::kBonded) {
       bi.has_bonds = true;
-      bi.bonded.assign(n, 1);
+      bi.bonded.assign(n, 1.0);
       bi.bond_area_m2.resize(n);
       for (int idx = 0; idx < n; ++idx)
         bi.bond_area_m2[idx] = l * l * m.plies[k].mass[idx] / ComputePlySection(scene, scene.plies[k]).node_mass_kg;
@@ -174,7 +175,7 @@ absl::StatusOr<Model> BuildModel(const Scene& scene) {
                           (l * m.dt_s) / mn;
       m.modules.push_back(absl::StrFormat("bonds%d", k));
     } else {
-      bi.bonded.assign(n, 0);
+      bi.bonded.assign(n, 0.0);
       bi.bond_area_m2.assign(n, 0.0);
       for (int idx = 0; idx < n; ++idx) bi.debonded_nodes.push_back(idx);
     }

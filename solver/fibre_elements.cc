@@ -2,38 +2,42 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace laminate::solver::internal {
 namespace {
 
 enum class Kind { kElastic, kZenerBE, kZenerExp };
 
-// Stress of one element and its new Kelvin-Voigt strain (Zener only).
+// The law's constants, copied out of the set so that the kernel's loop sees
+// plain locals (no aliasing with the state it writes): it then vectorises.
+struct LawConstants {
+  double modulus, a, b, c, d;
+};
+
 template <Kind kKind>
-inline double Stress(const ElementSet& s, double eps, double e2_old, double eps_prev,
-                     double* e2_new) {
+inline double EnergyDensity(double modulus, const ZenerParams& z, double eps, double e2) {
   if constexpr (kKind == Kind::kElastic) {
-    *e2_new = 0.0;
-    return s.modulus_pa * std::max(eps, 0.0);  // tension only
+    const double e = std::max(eps, 0.0);
+    return 0.5 * modulus * e * e;
   } else {
-    // eq. (10) in Kelvin-Voigt form (see zener.h).
-    double taut = s.zc.a * e2_old + s.zc.b * eps;
-    if constexpr (kKind == Kind::kZenerExp) taut += s.zc.d * eps_prev;
-    const double slack = s.zc.c * e2_old;
-    const bool is_taut = eps > taut;
-    *e2_new = is_taut ? taut : slack;
-    return is_taut ? s.modulus_pa * (eps - taut) : 0.0;
+    return ZenerEnergyDensity(z, eps, e2);
   }
 }
 
-template <Kind kKind>
-inline double EnergyDensity(const ElementSet& s, double eps, double e2) {
-  if constexpr (kKind == Kind::kElastic) {
-    const double e = std::max(eps, 0.0);
-    return 0.5 * s.modulus_pa * e * e;
-  } else {
-    return ZenerEnergyDensity(s.zener, eps, e2);
+// Sum in a fixed order: four interleaved partial sums (they vectorise as one
+// 4-lane add), then the tail. The same n always gives the same bits.
+inline double SumRow(const double* __restrict v, int n) {
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  int k = 0;
+  for (; k + 4 <= n; k += 4) {
+    s0 += v[k];
+    s1 += v[k + 1];
+    s2 += v[k + 2];
+    s3 += v[k + 3];
   }
+  for (; k < n; ++k) s0 += v[k];
+  return (s0 + s1) + (s2 + s3);
 }
 
 // One copy of each kernel (noinline): the same row computed on any thread, in
@@ -48,6 +52,8 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
   const double volume = set.area_m2 * set.rest_length_m;
   const double mu2_over_dt = kKind == Kind::kElastic ? 0.0 : set.zener.mu2 / dt;
   const double uniform_strength = set.strength_pa;
+  const LawConstants law{set.modulus_pa, set.zc.a, set.zc.b, set.zc.c, set.zc.d};
+  const ZenerParams zp = set.zener;
   double* __restrict factor = set.factor.data() + e0;
   double* __restrict eps2 = kKind == Kind::kElastic ? nullptr : set.eps2.data() + e0;
   double* __restrict eps_old = set.eps_old.empty() ? nullptr : set.eps_old.data() + e0;
@@ -61,34 +67,57 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
   const double* __restrict by = p.by;
   const double* __restrict bz = p.bz;
 
-  double dissipated = 0.0, stored = 0.0, artificial = 0.0;
-  int over = 0;
-#pragma omp simd reduction(+ : dissipated, stored, artificial) reduction(| : over)
+  // Per-element tallies go to row scratch first and are summed after the
+  // loop in a fixed order: a floating-point reduction inside the loop would
+  // stop it vectorising (GCC will not reorder the sum without -ffast-math).
+  thread_local std::vector<double> scratch;
+  if (scratch.size() < 4 * static_cast<size_t>(n)) scratch.resize(4 * static_cast<size_t>(n));
+  double* __restrict t_diss = scratch.data();
+  double* __restrict t_stored = t_diss + n;
+  double* __restrict t_art = t_stored + n;
+  double* __restrict t_over = t_art + n;
+  // Every array is distinct (restrict on locals is not enough for GCC to drop
+  // its run-time alias checks, and with more than ten it does not vectorise).
+#pragma GCC ivdep
   for (int k = 0; k < n; ++k) {
     const double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
     const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double eps = len * inv_l0 - 1.0;
     const double f = factor[k];
-    double e2_new = 0.0;
     double e2_old = 0.0, e_prev = 0.0;
     if constexpr (kKind != Kind::kElastic) e2_old = eps2[k];
     if constexpr (kKind == Kind::kZenerExp) e_prev = eps_old[k];
-    double sigma = Stress<kKind>(set, eps, e2_old, e_prev, &e2_new);
+    // The law, written out here: a helper returning a struct makes GCC keep
+    // per-lane copies in memory, and the loop no longer vectorises.
+    double sigma, e2_new;
+    if constexpr (kKind == Kind::kElastic) {
+      sigma = law.modulus * std::max(eps, 0.0);  // tension only
+      e2_new = 0.0;
+    } else {
+      // eq. (10) in Kelvin-Voigt form (see zener.h); slack: sigma = 0 and the
+      // Kelvin-Voigt unit relaxes alone.
+      double taut = law.a * e2_old + law.b * eps;
+      if constexpr (kKind == Kind::kZenerExp) taut += law.d * e_prev;
+      const double slack = law.c * e2_old;
+      const bool is_taut = eps > taut;
+      sigma = is_taut ? law.modulus * (eps - taut) : 0.0;
+      e2_new = is_taut ? taut : slack;
+    }
     if constexpr (kViscous) {
       const double de = eps - eps_old[k];
       const double q = sigma > 0.0 ? visc_over_dt * de : 0.0;  // taut elements only
-      artificial += volume * f * q * de;
+      t_art[k] = volume * f * q * de;
       sigma += q;
       if constexpr (kKind != Kind::kZenerExp) eps_old[k] = eps;
     }
     if constexpr (kKind != Kind::kElastic) {
       // Dashpot work mu2 (d eps2/dt)^2 dt per unit volume (>= 0).
       const double de2 = e2_new - e2_old;
-      dissipated += volume * f * mu2_over_dt * de2 * de2;
+      t_diss[k] = volume * f * mu2_over_dt * de2 * de2;
       eps2[k] = e2_new;
     }
     if constexpr (kKind == Kind::kZenerExp) eps_old[k] = eps;
-    if constexpr (kEnergy) stored += volume * f * EnergyDensity<kKind>(set, eps, e2_new);
+    if constexpr (kEnergy) t_stored[k] = volume * f * EnergyDensity<kKind>(law.modulus, zp, eps, e2_new);
     // Force on end b: -T d/len; T = sigma A f. len > 0 unless two nodes
     // coincide, where eps = -1 gives sigma = 0.
     const double t_over_len = sigma * area * f / std::max(len, 1e-300);
@@ -97,15 +126,18 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
     fz[k] = -t_over_len * dz;
     if constexpr (kFail) {
       const double limit = kScatter ? strength[k] : uniform_strength;
-      over |= static_cast<int>(sigma > limit && f > 0.0);
+      t_over[k] = (sigma > limit) & (f > 0.0) ? 1.0 : 0.0;
     }
   }
-  set.rows.dissipated_j[row] += dissipated;
-  if constexpr (kViscous) set.rows.artificial_j[row] += artificial;
-  if constexpr (kEnergy) set.rows.stored_j[row] = stored;
+  constexpr bool kZener = kKind != Kind::kElastic;
+  if constexpr (kZener) set.rows.dissipated_j[row] += SumRow(t_diss, n);
+  double over = 0.0;
+  if constexpr (kFail) over = SumRow(t_over, n);
+  if constexpr (kViscous) set.rows.artificial_j[row] += SumRow(t_art, n);
+  if constexpr (kEnergy) set.rows.stored_j[row] = SumRow(t_stored, n);
 
   if constexpr (kFail) {
-    if (over) {  // rare: find the elements and flag them failed
+    if (over > 0.0) {  // rare: find the elements and flag them failed
       for (int k = 0; k < n; ++k) {
         const double dx = p.bx[k] - p.ax[k], dy = p.by[k] - p.ay[k], dz = p.bz[k] - p.az[k];
         const double eps = std::sqrt(dx * dx + dy * dy + dz * dz) * inv_l0 - 1.0;
@@ -115,7 +147,7 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
         const double limit = kScatter ? strength[k] : uniform_strength;
         if (sigma > limit && factor[k] > 0.0) {
           // Its stored energy is booked as released (SPEC §4).
-          const double u = volume * factor[k] * EnergyDensity<kKind>(set, eps, e2);
+          const double u = volume * factor[k] * EnergyDensity<kKind>(law.modulus, zp, eps, e2);
           set.rows.released_j[row] += u;
           set.rows.released_new_j[row] += u;
           set.rows.failed_weight[row] += factor[k] >= 1.0 ? 1.0 : factor[k];

@@ -99,7 +99,8 @@ struct BondedInterface {
   int upper = 0;  // index of the impact-side ply
   bool has_bonds = false;
   double delta_debond_m = 0;   // eq. (8) for a full node (scaled per node)
-  std::vector<uint8_t> bonded;  // 1 while bonded
+  // 1.0 while bonded, 0.0 after (a double, so the merge pass vectorises).
+  std::vector<double> bonded;
   std::vector<double> bond_area_m2;  // L^2 x node weight
   double merge_lost_j = 0;              // modelled part, so far
   std::vector<uint8_t> row_new_debond;

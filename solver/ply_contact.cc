@@ -140,7 +140,7 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
         // masses of the paper. A P still bonded to its own distal partner
         // moves with it (a pair of twice the mass), so both are pushed; pushing
         // P alone would be half undone by the next merge.
-        const bool pair = bi.has_bonds && bi.bonded[p];
+        const bool pair = bi.has_bonds && bi.bonded[p] != 0.0;
         const double mp = up.mass[p] + (pair ? lo.mass[p] : 0.0);
         const double mo = lo.mass[o];
         const double hp = depth * mo / (mp + mo), ho = depth * mp / (mp + mo);

@@ -47,7 +47,7 @@ void NodeRow(PlyState& p, int j, const double* fxe, int stride, const double* fy
   const double* __restrict ax = fy_above;
   const double* __restrict ay = fy_above + nx;
   const double* __restrict az = fy_above + 2 * nx;
-#pragma omp simd
+#pragma GCC ivdep
   for (int i = 0; i < nx; ++i) {
     const double fx = ex[i - 1] - ex[i] + bx[i] - ax[i];
     const double fy = ey[i - 1] - ey[i] + by[i] - ay[i];

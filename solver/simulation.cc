@@ -160,7 +160,11 @@ void SimulationImpl::TakeSnapshot(double t, RunResult& r) const {
       ps.ux_m[n] = p.x[n] - p.x0[n];
       ps.uy_m[n] = p.y[n] - p.y0[n];
     }
-    if (k < m_.interfaces.size() && m_.interfaces[k].has_bonds) ps.bonded = m_.interfaces[k].bonded;
+    if (k < m_.interfaces.size() && m_.interfaces[k].has_bonds) {
+      const auto& b = m_.interfaces[k].bonded;
+      ps.bonded.resize(b.size());
+      for (size_t n = 0; n < b.size(); ++n) ps.bonded[n] = b[n] != 0.0;
+    }
     s.plies.push_back(std::move(ps));
   }
   r.snapshots.push_back(std::move(s));

@@ -37,31 +37,49 @@ struct Reading {
   void (*apply)(Scene&);
 };
 
+void Literal(Scene& s) {
+  s.model.bond_break_factor = 1;
+  s.controls.artificial_viscosity = 0;
+  for (auto& m : s.materials)
+    if (m.law == laminate::solver::Law::kElastic) m.strength_pa = 0;
+}
+void ResinBreaks(Scene& s) {
+  for (auto& m : s.materials)
+    if (m.law == laminate::solver::Law::kElastic) m.strength_pa = m.elastic_modulus_pa * 13;
+}
+
+// Each lever is applied alone to the literal paper, or to the example (the
+// README default) where it says so.
 const Reading kReadings[] = {
-    {"example", "the scene file as it is (the README default: resin breaks at 1300 %, f = 2)", [](Scene&) {}},
-    {"literal", "paper as written: eq. (8) f = 1, resin never fails, bonds tested when opening",
-     [](Scene& s) {
-       s.model.bond_break_factor = 1;
-       for (auto& m : s.materials)
-         if (m.law == laminate::solver::Law::kElastic) m.strength_pa = 0;
+    {"example", "the scene file as it is (README default: resin breaks at 1300 %, f = 2, AV 0.06)",
+     [](Scene&) {}},
+    {"literal", "paper as written: eq. (8) f = 1, resin never fails, no artificial viscosity",
+     [](Scene& s) { Literal(s); }},
+    {"literal_av", "literal + artificial viscosity 0.06", [](Scene& s) {
+       Literal(s);
+       s.controls.artificial_viscosity = 0.06;
      }},
-    {"resin_breaks", "resin fails at its 1300 % elongation at break (21.4 MPa x 13)",
-     [](Scene& s) {
-       for (auto& m : s.materials)
-         if (m.law == laminate::solver::Law::kElastic) m.strength_pa = m.elastic_modulus_pa * 13;
+    {"resin_breaks", "literal + AV + resin fails at its 1300 % elongation at break", [](Scene& s) {
+       Literal(s);
+       s.controls.artificial_viscosity = 0.06;
+       ResinBreaks(s);
      }},
-    {"bond_f2", "eq. (8) with f = 2 (the stress merging exerts)",
-     [](Scene& s) { s.model.bond_break_factor = 2; }},
-    {"bond_f2_resin_breaks", "f = 2 and resin failing at 1300 %",
-     [](Scene& s) {
+    {"bond_f2", "literal + AV + eq. (8) with f = 2", [](Scene& s) {
+       Literal(s);
+       s.controls.artificial_viscosity = 0.06;
        s.model.bond_break_factor = 2;
-       for (auto& m : s.materials)
-         if (m.law == laminate::solver::Law::kElastic) m.strength_pa = m.elastic_modulus_pa * 13;
      }},
-    {"bond_both_ways", "bonds tested whichever way the pair separates",
+    {"example_no_av", "example without artificial viscosity",
+     [](Scene& s) { s.controls.artificial_viscosity = 0; }},
+    {"example_bond_both_ways", "example, bonds tested whichever way the pair separates",
      [](Scene& s) { s.model.bond_break_both_directions = true; }},
-    {"impact_ply_contact_only", "the sphere touches the impact ply only",
+    {"example_impact_ply_contact_only", "example, the sphere touches the impact ply only",
      [](Scene& s) { s.model.sphere_contacts_impact_ply_only = true; }},
+    {"example_bond_x2", "example, bond strength x2 (168 MPa)",
+     [](Scene& s) { for (auto& i : s.interfaces) i.bond_strength_pa *= 2; }},
+    {"example_strength_x1.25", "example, fibre strength x1.25 (9.4 GPa)", [](Scene& s) {
+       s.materials[s.plies[0].fibre_material].strength_pa *= 1.25;
+     }},
 };
 
 struct RunOut {

@@ -40,6 +40,9 @@ using laminate::v1::TimeSeriesChunk;
 // one client can hold.
 constexpr size_t kMaxBodyBytes = size_t{16} << 20;   // larger: 413
 constexpr size_t kWorkerThreads = 64;                // open connections served at once
+// Each event or series stream holds a worker thread: past this many, new
+// streams get 429 so that unary requests always find a thread.
+constexpr int kMaxStreams = 48;
 constexpr time_t kReadTimeoutS = 15;                 // per read of a request
 constexpr time_t kWriteTimeoutS = 15;                // per write of a response
 constexpr time_t kKeepAliveTimeoutS = 5;
@@ -209,6 +212,8 @@ class RestGateway::Impl {
                         const v1::GetTimeSeriesRequest& request,
                         SeriesFormat format);
   void HandleMetrics(httplib::Response& res);
+  // True (and a 429 in `res`) when the stream limit is reached.
+  bool RefuseStream(httplib::Response& res);
   void CountResponse(int status);
 
   std::unique_ptr<JobService::Stub> stub_;
@@ -460,9 +465,18 @@ void RestGateway::Impl::HandleMetrics(httplib::Response& res) {
   res.set_content(text, "text/plain; version=0.0.4; charset=utf-8");
 }
 
+bool RestGateway::Impl::RefuseStream(httplib::Response& res) {
+  if (active_streams_.load() < kMaxStreams) return false;
+  res.set_header("Retry-After", "1");
+  SendError(res, absl::ResourceExhaustedError(absl::StrCat(
+                     "too many open streams (", kMaxStreams, "); retry later")));
+  return true;
+}
+
 void RestGateway::Impl::HandleWatch(const httplib::Request& http,
                                     httplib::Response& res,
                                     const v1::WatchJobRequest& request) {
+  if (RefuseStream(res)) return;
   // Unknown job: a plain 404, not an event stream that ends at once.
   {
     v1::GetJobRequest get;
@@ -524,6 +538,7 @@ void RestGateway::Impl::HandleWatch(const httplib::Request& http,
 void RestGateway::Impl::HandleTimeSeries(
     const httplib::Request& http, httplib::Response& res,
     const v1::GetTimeSeriesRequest& request, SeriesFormat format) {
+  if (RefuseStream(res)) return;
   auto stream = std::make_shared<Stream<TimeSeriesChunk>>(this, kChunkQueue);
   if (absl::Status s = Prepare(http, stream->pump().context(), false);
       !s.ok()) {

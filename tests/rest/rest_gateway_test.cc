@@ -592,6 +592,28 @@ TEST_F(RestGatewayTest, StopClosesOpenStreamsAndReturns) {
   gateway_->Stop();  // idempotent
 }
 
+TEST_F(RestGatewayTest, StreamLimitLeavesThreadsForUnaryCalls) {
+  std::string id = fake().CreateJob(Job::QUEUED);  // streams stay open
+  constexpr int kLimit = 48;
+  std::vector<std::thread> readers;
+  for (int i = 0; i < kLimit; ++i) {
+    readers.emplace_back([&] { ReadEvents("/v1/jobs/" + id + "/events", 1000); });
+  }
+  for (int i = 0; i < 500 && fake().watcher_count() < kLimit; ++i) {
+    absl::SleepFor(absl::Milliseconds(10));
+  }
+  ASSERT_EQ(fake().watcher_count(), kLimit);
+  auto res = NewClient()->Get("/v1/jobs/" + id + "/events");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 429);
+  EXPECT_EQ(res->get_header_value("Retry-After"), "1");
+  res = NewClient()->Get("/v1/jobs/" + id);
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  gateway_->Stop();
+  for (std::thread& t : readers) t.join();
+}
+
 TEST(RestGatewayStartTest, BusyPortIsAnError) {
   FakeServer server;
   RestOptions options;

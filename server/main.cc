@@ -4,7 +4,9 @@
 // laminate-worker processes (never in this process).
 //
 //   laminate-server --db ./laminate.db --grpc 127.0.0.1:50051 --http 127.0.0.1:8080 --workers N
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -85,6 +87,15 @@ std::string DefaultWorkerPath() {
 }
 
 int Serve(const Flags& flags, sigset_t signals) {
+  // One server per database file: a second one would be a second writer.
+  const std::string lock_path = flags.db + ".lock";
+  int lock_fd = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd < 0 || flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    spdlog::critical("event=db_locked db={} lock={} error=\"another laminate-server uses this "
+                     "database\"",
+                     flags.db, lock_path);
+    return 1;
+  }
   laminate::server::StoreOptions store_options;
   store_options.path = flags.db;
   store_options.sync_full = !flags.db_sync_normal;
@@ -204,6 +215,7 @@ int Serve(const Flags& flags, sigset_t signals) {
   sigwait(&signals, &sig);
   spdlog::info("event=drain_begin signal={} grace_s={}", sig, flags.grace_seconds);
   manager.BeginDrain();
+  if (auto* health = server->GetHealthCheckService()) health->SetServingStatus(false);
   bool idle = manager.WaitForRunning(absl::Milliseconds(static_cast<int64_t>(flags.grace_seconds * 1000)));
   if (!idle) {
     absl::Status s = manager.RequeueRunning("server shut down before the run finished; queued again");

@@ -857,6 +857,16 @@ TEST_F(ServiceTest, SigtermDrainsAndQueuedJobsSurviveARestart) {
   }
 }
 
+TEST_F(ServiceTest, ASecondServerOnTheSameDatabaseIsRefused) {
+  StartServer(0);
+  ServerProcess second(db_, dir_.path() + "/second.log", {"--workers", "0"});
+  EXPECT_FALSE(second.Start());
+  EXPECT_NE(second.Terminate(5), 0);
+  // The first one still serves.
+  Job job = SubmitOk(SmallScene(5), true);
+  EXPECT_EQ(job.state(), Job::QUEUED);
+}
+
 TEST_F(ServiceTest, HealthServiceAndMetrics) {
   StartServer(1);
   // grpc.health.v1.Health/Check with an empty request: status SERVING = 1.

@@ -89,8 +89,11 @@ absl::StatusOr<Model> BuildModel(const Scene& scene) {
   const int ey_total = static_cast<int>(std::lround(scene.target.size_y_m / l));
   const int nx = sym_x ? ex_total / 2 + 1 : ex_total + 1;
   const int ny = sym_y ? ey_total / 2 + 1 : ey_total + 1;
-  const double x_origin = sym_x ? 0.0 : -0.5 * ex_total * l;
-  const double y_origin = sym_y ? 0.0 : -0.5 * ey_total * l;
+  // Reference coordinates as (i - centre) L, so that a full model's grid is
+  // mirror exact (-0.055 + i 0.001 is not): ulp asymmetries would otherwise
+  // be amplified by thresholds (bond breaks, contact) into different events.
+  const double i_centre = sym_x ? 0.0 : 0.5 * ex_total;
+  const double j_centre = sym_y ? 0.0 : 0.5 * ey_total;
   const Target& tg = scene.target;
   if (sym_x) m.modules.push_back("symmetry_x");
   if (sym_y) m.modules.push_back("symmetry_y");
@@ -111,8 +114,8 @@ absl::StatusOr<Model> BuildModel(const Scene& scene) {
     for (int j = 0; j < ny; ++j) {
       for (int i = 0; i < nx; ++i) {
         const int idx = j * nx + i;
-        p.x[idx] = p.x0[idx] = x_origin + i * l;
-        p.y[idx] = p.y0[idx] = y_origin + j * l;
+        p.x[idx] = p.x0[idx] = (i - i_centre) * l;
+        p.y[idx] = p.y0[idx] = (j - j_centre) * l;
         double w = 1.0;
         if (sym_x && i == 0) w *= 0.5;
         if (sym_y && j == 0) w *= 0.5;

@@ -104,6 +104,13 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
     const int i = p % up.nx, j = p / up.nx;
     const Vec pp = Pos(up, p);
     const Vec rel = Sub(po, pp);
+    // Of the faces whose quadrant holds O's projection (two of them when O
+    // lies over an edge between faces), the one O is deepest through: a
+    // choice that does not depend on the order the faces are visited in, so
+    // mirror-image configurations make mirror-image decisions.
+    double os = 0.0;
+    Vec nrm{0, 0, 0};
+    bool found = false;
     for (int k = 0; k < 4; ++k) {
       Vec an, am;
       const int k2 = (k + 1) % 4;
@@ -113,10 +120,10 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
       // Neighbours run counter-clockwise in the grid, so -(e1 x e2) is the
       // normal towards the impact side (-z) on every face, also on a folded or
       // steep sheet where the sign of n.z would say nothing.
-      Vec nrm = Cross(e1, e2);
-      const double len = std::sqrt(Dot(nrm, nrm));
+      Vec n = Cross(e1, e2);
+      const double len = std::sqrt(Dot(n, n));
       if (len == 0.0) continue;
-      nrm = {-nrm.x / len, -nrm.y / len, -nrm.z / len};
+      n = {-n.x / len, -n.y / len, -n.z / len};
       // In-plane coordinates of O's projection: solve [e1 e2] (a, b) = rel_t.
       const double g11 = Dot(e1, e1), g12 = Dot(e1, e2), g22 = Dot(e2, e2);
       const double r1 = Dot(rel, e1), r2 = Dot(rel, e2);
@@ -125,31 +132,30 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
       const double alpha = (r1 * g22 - r2 * g12) / det;
       const double beta = (r2 * g11 - r1 * g12) / det;
       if (alpha < 0.0 || beta < 0.0) continue;
-      const double os = Dot(rel, nrm);
-      if (os > 0.0) {
-        // Only what was crossed during this step is pushed back: a node already
-        // across at the start of the step (a fold, a torn edge) would otherwise
-        // get a push of up to the search reach in one step, i.e. a velocity of
-        // reach/dt. Positions at the start of the step: u - v dt.
-        const Vec o_prev = {po.x - lo.vx[o] * dt, po.y - lo.vy[o] * dt, po.z - lo.vz[o] * dt};
-        const Vec p_prev = {pp.x - up.vx[p] * dt, pp.y - up.vy[p] * dt, pp.z - up.vz[p] * dt};
-        const double os_prev = Dot(Sub(o_prev, p_prev), nrm);
-        const double depth = os - std::max(0.0, os_prev);
-        if (depth <= 0.0) break;
-        // Split by mass so that momentum is kept: OS/2 each for the equal
-        // masses of the paper. A P still bonded to its own distal partner
-        // moves with it (a pair of twice the mass), so both are pushed; pushing
-        // P alone would be half undone by the next merge.
-        const bool pair = bi.has_bonds && bi.bonded[p] != 0.0;
-        const double mp = up.mass[p] + (pair ? lo.mass[p] : 0.0);
-        const double mo = lo.mass[o];
-        const double hp = depth * mo / (mp + mo), ho = depth * mp / (mp + mo);
-        corrections_.push_back({bi.upper, p, hp * nrm.x, hp * nrm.y, hp * nrm.z});
-        if (pair) corrections_.push_back({bi.upper + 1, p, hp * nrm.x, hp * nrm.y, hp * nrm.z});
-        corrections_.push_back({bi.upper + 1, o, -ho * nrm.x, -ho * nrm.y, -ho * nrm.z});
-      }
-      break;  // the face O lies over
+      const double d = Dot(rel, n);
+      if (!found || d > os) os = d, nrm = n, found = true;
     }
+    if (!found || os <= 0.0) continue;
+    // Only what was crossed during this step is pushed back: a node already
+    // across at the start of the step (a fold, a torn edge) would otherwise
+    // get a push of up to the search reach in one step, i.e. a velocity of
+    // reach/dt. Positions at the start of the step: u - v dt.
+    const Vec o_prev = {po.x - lo.vx[o] * dt, po.y - lo.vy[o] * dt, po.z - lo.vz[o] * dt};
+    const Vec p_prev = {pp.x - up.vx[p] * dt, pp.y - up.vy[p] * dt, pp.z - up.vz[p] * dt};
+    const double os_prev = Dot(Sub(o_prev, p_prev), nrm);
+    const double depth = os - std::max(0.0, os_prev);
+    if (depth <= 0.0) continue;
+    // Split by mass so that momentum is kept: OS/2 each for the equal masses
+    // of the paper. A P still bonded to its own distal partner moves with it
+    // (a pair of twice the mass), so both are pushed; pushing P alone would be
+    // half undone by the next merge.
+    const bool pair = bi.has_bonds && bi.bonded[p] != 0.0;
+    const double mp = up.mass[p] + (pair ? lo.mass[p] : 0.0);
+    const double mo = lo.mass[o];
+    const double hp = depth * mo / (mp + mo), ho = depth * mp / (mp + mo);
+    corrections_.push_back({bi.upper, p, hp * nrm.x, hp * nrm.y, hp * nrm.z});
+    if (pair) corrections_.push_back({bi.upper + 1, p, hp * nrm.x, hp * nrm.y, hp * nrm.z});
+    corrections_.push_back({bi.upper + 1, o, -ho * nrm.x, -ho * nrm.y, -ho * nrm.z});
   }
   // Apply, as velocity corrections dv = du/dt.
   double lost = 0.0;

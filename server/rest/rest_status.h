@@ -5,7 +5,6 @@
 #define LAMINATE_SERVER_REST_REST_STATUS_H_
 
 #include <string>
-#include "absl/strings/string_view.h"
 
 #include "absl/status/status.h"
 #include "absl/strings/string_view.h"

@@ -37,6 +37,10 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
   // stub->async()->WatchJob(context, &request, reactor). Call once.
   template <typename Bind>
   void Start(Bind bind) {
+    {
+      absl::MutexLock lock(&mu_);
+      started_ = true;
+    }
     bind(&context_, this);
     this->AddHold();  // OnDone waits until every message has been read
     this->StartRead(&buffer_);
@@ -77,9 +81,10 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
     if (release) this->RemoveHold();
   }
 
+  // Returns at once if Start() was never called.
   void WaitDone() {
     absl::MutexLock lock(&mu_);
-    mu_.Await(absl::Condition(&done_));
+    mu_.Await(absl::Condition(this, &StreamPump::DoneOrNeverStarted));
   }
 
   grpc::Status status() {
@@ -120,6 +125,9 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
   bool Ready() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
     return !queue_.empty() || done_;
   }
+  bool DoneOrNeverStarted() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    return done_ || !started_;
+  }
 
   const size_t capacity_;
   grpc::ClientContext context_;
@@ -127,6 +135,7 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
 
   absl::Mutex mu_;
   std::deque<Response> queue_ ABSL_GUARDED_BY(mu_);
+  bool started_ ABSL_GUARDED_BY(mu_) = false;
   bool paused_ ABSL_GUARDED_BY(mu_) = false;  // full: no read outstanding
   bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
   bool done_ ABSL_GUARDED_BY(mu_) = false;

@@ -283,6 +283,16 @@ TEST_F(RestGatewayTest, AuthorizationIsForwardedAsMetadata) {
   EXPECT_EQ(fake().last_authorization(), "");
 }
 
+TEST_F(RestGatewayTest, AuthorizationOutsidePrintableAsciiIs400) {
+  for (const std::string path :
+       {"/v1/jobs", "/v1/jobs/x/timeseries", "/v1/jobs/x/events"}) {
+    auto res = http_->Get(path, {{"Authorization", "Bearer caf\xc3\xa9"}});
+    ASSERT_TRUE(res) << path;
+    EXPECT_EQ(res->status, 400) << path;
+    EXPECT_THAT(ParseError(res->body).message, HasSubstr("Authorization"));
+  }
+}
+
 TEST_F(RestGatewayTest, UnknownRouteIs404AndWrongMethodIs405) {
   auto res = http_->Get("/v2/things");
   ASSERT_TRUE(res);

@@ -87,9 +87,11 @@ SheetRun RunSheet(double v0, double safety) {
 // As specified: ~1 % strain, default step. KNOWN FAILURE: with safety 0.9
 // (the first default) the run blew up (time_step_test.cc
 // DefaultStepKeepsLedgerOfSlackNetwork: the tension-only elements go slack
-// each time the sheet passes through flat); at 0.5 x with the artificial
-// viscosity (solver 4e931ef) every sampled row is within 6.2e-5, but the
-// final row is 1.08e-4: the final-row stagger bug described below.
+// each time the sheet passes through flat). At 0.5 x: with the artificial
+// viscosity on these fibres (solver 4e931ef) every sampled row was within
+// 6.2e-5 and only the final row (1.08e-4, the stagger bug below) failed;
+// without it (5873e10: AV only on fibres that can fail) the worst row is
+// 1.43e-4 at t = 0.69 ms, a sampled row.
 TEST(EnergyTest, ElasticSheetFreeVibrationLedgerCloses) {
   const SheetRun s = RunSheet(150.0, Controls{}.time_step_safety);
   ::testing::Test::RecordProperty("max_relative_residual", std::to_string(s.worst));

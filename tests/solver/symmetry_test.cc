@@ -162,7 +162,8 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<MirrorCase>& i) { return std::string(i.param.name); });
 
 // The reference grid of a FULL model must be exactly mirror symmetric, or
-// no threshold in the model can be. KNOWN FAILURE: builder.cc places node i
+// no threshold in the model can be. KNOWN FAILURE at solver 4e931ef (the
+// uncommitted builder.cc of 15:50 passes): builder.cc placed node i
 // at x_origin + i L with x_origin = -ex L / 2, and in floating point
 // -0.055 + i 1e-3 != -(-0.055 + (110 - i) 1e-3) for 60 of the 111 columns
 // (90 of 121 rows in y), by one ulp. (i - ex/2) * L would be exact.

@@ -240,12 +240,19 @@ absl::StatusOr<WatchOutcome> JobClient::Watch(
       // The server ended the stream before a final state (a restart or a
       // drain): see where the job is before resuming.
       absl::StatusOr<v1::Job> job = Get(id, /*omit_scene=*/true);
-      if (job.ok() && IsFinalState(job->state())) {
-        outcome.final_state = job->state();
-        return outcome;
+      if (job.ok()) {
+        if (IsFinalState(job->state())) {
+          outcome.final_state = job->state();
+          return outcome;
+        }
+        // The server is there and the job alive: not a failure.
+        failures = 0;
+        backoff = options.initial_backoff;
+        absl::SleepFor(backoff);
+        ++outcome.reconnects;
+        continue;
       }
-      if (!job.ok() &&
-          !Resumable(static_cast<grpc::StatusCode>(job.status().code()))) {
+      if (!Resumable(static_cast<grpc::StatusCode>(job.status().code()))) {
         return job.status();
       }
     } else if (!Resumable(status.error_code())) {

@@ -255,6 +255,11 @@ void FakeJobService::DropWatchers() {
   for (Watcher* watcher : watchers_) watcher->Drop();
 }
 
+void FakeJobService::EndWatchers() {
+  absl::MutexLock lock(&mu_);
+  for (Watcher* watcher : watchers_) watcher->EndWith(grpc::Status::OK);
+}
+
 int FakeJobService::watcher_count() {
   absl::MutexLock lock(&mu_);
   return static_cast<int>(watchers_.size());

@@ -39,6 +39,8 @@ class FakeJobService final : public v1::JobService::CallbackService {
                         bool then_finish);
   // Ends every open WatchJob stream with UNAVAILABLE (a dropped connection).
   void DropWatchers();
+  // Ends every open WatchJob stream with OK before the job's end (a drain).
+  void EndWatchers();
   int watcher_count();
   // Replaces the stored time series of a job.
   void SetTimeSeries(const std::string& id, v1::TimeSeries series);

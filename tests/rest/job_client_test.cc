@@ -138,6 +138,34 @@ TEST_F(JobClientTest, WatchResumesAfterADroppedStreamWithNothingLostOrRepeated) 
   EXPECT_EQ(sequences, (std::vector<int64_t>{1, 2, 3, 4, 5, 6, 7}));
 }
 
+TEST_F(JobClientTest, WatchOutlivesStreamsTheServerEndsEarly) {
+  std::string id = server_.service().CreateJob(Job::QUEUED);  // 1
+  std::vector<int64_t> sequences;
+  absl::StatusOr<WatchOutcome> outcome;
+  WatchOptions options;
+  options.initial_backoff = absl::Milliseconds(10);
+  options.max_reconnects = 2;  // ends without progress are not failures
+  std::thread watcher([&] {
+    outcome = client_->Watch(id, options, [&](const v1::JobEvent& event) {
+      sequences.push_back(event.sequence());
+      return true;
+    });
+  });
+  for (int round = 0; round < 5; ++round) {
+    for (int i = 0; i < 300 && server_.service().watcher_count() == 0; ++i) {
+      absl::SleepFor(absl::Milliseconds(5));
+    }
+    server_.service().EndWatchers();
+    absl::SleepFor(absl::Milliseconds(30));
+  }
+  server_.service().AddStateChange(id, Job::CANCELLED);  // 2
+  watcher.join();
+  ASSERT_TRUE(outcome.ok()) << outcome.status();
+  EXPECT_EQ(outcome->final_state, Job::CANCELLED);
+  EXPECT_GE(outcome->reconnects, 5);
+  EXPECT_EQ(sequences, (std::vector<int64_t>{1, 2}));
+}
+
 TEST_F(JobClientTest, WatchAfterASequence) {
   std::string id = server_.service().CreateJob(Job::SUCCEEDED);  // 1, 2
   std::vector<int64_t> sequences;

@@ -22,7 +22,7 @@ ForceTotals SumForceTallies(const std::vector<PlyState>& plies) {
   return f;
 }
 
-double StoredEnergyNow(const std::vector<PlyState>& plies) {
+double StoredEnergyAt(const std::vector<PlyState>& plies, double back) {
   double u = 0;
   for (const PlyState& p : plies) {
     for (const ElementSet* s : {&p.ex, &p.ey}) {
@@ -33,7 +33,9 @@ double StoredEnergyNow(const std::vector<PlyState>& plies) {
           if (s->factor[e] == 0.0) continue;
           const int a = j * p.nx + i;
           const int b = s->along_x ? a + 1 : a + p.nx;
-          const double dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a], dz = p.z[b] - p.z[a];
+          const double dx = p.x[b] - p.x[a] - back * (p.vx[b] - p.vx[a]);
+          const double dy = p.y[b] - p.y[a] - back * (p.vy[b] - p.vy[a]);
+          const double dz = p.z[b] - p.z[a] - back * (p.vz[b] - p.vz[a]);
           const double eps = std::sqrt(dx * dx + dy * dy + dz * dz) / s->rest_length_m - 1.0;
           double w;
           if (s->law == ElementLaw::kZener) {
@@ -139,7 +141,8 @@ LedgerRow LedgerSampler::Finish() {
 
 LedgerRow LedgerSampler::Direct(const std::vector<PlyState>& plies,
                                 const std::vector<BondedInterface>& interfaces,
-                                const ProjectileState& proj, const LossTotals& losses) {
+                                const ProjectileState& proj, const LossTotals& losses,
+                                double dt) {
   LedgerRow r;
   r.initial_j = losses.initial_kinetic_j;
   r.external_j = losses.external_j;
@@ -147,7 +150,7 @@ LedgerRow LedgerSampler::Direct(const std::vector<PlyState>& plies,
                                            : 0.5 * proj.mass_kg * proj.vz_m_s * proj.vz_m_s;
   r.target_kinetic_j = TargetKinetic(plies);
   const ForceTotals f = SumForceTallies(plies);
-  r.elastic_j = StoredEnergyNow(plies);
+  r.elastic_j = 0.5 * (StoredEnergyAt(plies, dt) + StoredEnergyAt(plies, 0.0));
   r.viscous_j = f.viscous_j;
   r.artificial_j = f.artificial_j;
   r.released_j = f.released_j;

@@ -33,8 +33,10 @@ struct ForceTotals {
   double elastic_j = 0, viscous_j = 0, released_j = 0, artificial_j = 0;
 };
 ForceTotals SumForceTallies(const std::vector<PlyState>& plies);
-// Stored energy evaluated directly from the current positions and states.
-double StoredEnergyNow(const std::vector<PlyState>& plies);
+// Stored energy evaluated directly from the current positions, shifted back
+// by `back_s` along the half-step velocities (u - v back_s: the positions of
+// the step before when back_s = dt), with the current element states.
+double StoredEnergyAt(const std::vector<PlyState>& plies, double back_s);
 double TargetKinetic(const std::vector<PlyState>& plies);
 double MergeLost(const std::vector<BondedInterface>& interfaces);
 
@@ -65,9 +67,12 @@ class LedgerSampler {
   // At the next step, after its element pass.
   LedgerRow Finish();
   // The state at the end of the run, evaluated directly.
+  // Pairs the last half-step kinetic energy with the mean stored energy of the
+  // last two steps, like every sampled row (u_n = u_n+1 - v dt exactly, also
+  // across the kinematic corrections, whose du = dv dt).
   static LedgerRow Direct(const std::vector<PlyState>& plies,
                           const std::vector<BondedInterface>& interfaces,
-                          const ProjectileState& proj, const LossTotals& losses);
+                          const ProjectileState& proj, const LossTotals& losses, double dt_s);
 
  private:
   bool pending_ = false;

@@ -133,9 +133,21 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
       const double beta = (r2 * g11 - r1 * g12) / det;
       if (alpha < 0.0 || beta < 0.0) continue;
       const double d = Dot(rel, n);
-      if (!found || d > os) os = d, nrm = n, found = true;
+      if (!found || d > os) {
+        os = d, nrm = n, found = true;
+      } else if (d == os) {
+        // A tie (O on a line of symmetry between two mirror-image faces):
+        // their mean normal, whose component across the line is exactly 0.
+        nrm = {nrm.x + n.x, nrm.y + n.y, nrm.z + n.z};
+        const double l = std::sqrt(Dot(nrm, nrm));
+        nrm = {nrm.x / l, nrm.y / l, nrm.z / l};
+      }
     }
-    if (!found || os <= 0.0) continue;
+    // Two coincident sheets (a contact-only interface at rest) have OS of
+    // round-off size, either sign: below a picometre per metre of element
+    // nothing has crossed.
+    const double tol = 1e-9 * up.element_length_m;
+    if (!found || os <= tol) continue;
     // Only what was crossed during this step is pushed back: a node already
     // across at the start of the step (a fold, a torn edge) would otherwise
     // get a push of up to the search reach in one step, i.e. a velocity of
@@ -144,7 +156,7 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
     const Vec p_prev = {pp.x - up.vx[p] * dt, pp.y - up.vy[p] * dt, pp.z - up.vz[p] * dt};
     const double os_prev = Dot(Sub(o_prev, p_prev), nrm);
     const double depth = os - std::max(0.0, os_prev);
-    if (depth <= 0.0) continue;
+    if (depth <= tol) continue;
     // Split by mass so that momentum is kept: OS/2 each for the equal masses
     // of the paper. A P still bonded to its own distal partner moves with it
     // (a pair of twice the mass), so both are pushed; pushing P alone would be

@@ -343,7 +343,8 @@ RunResult SimulationImpl::Run(Observer* observer) {
   // The final state, as the last series row, with its ledger evaluated
   // directly (kinetic at the last half step, stored energy at t_end).
   const double t_end = step * dt;
-  internal::LedgerRow fin = internal::LedgerSampler::Direct(m_.plies, m_.interfaces, proj, losses_);
+  internal::LedgerRow fin =
+      internal::LedgerSampler::Direct(m_.plies, m_.interfaces, proj, losses_, dt);
   record(fin, t_end);
   TimeSeries series = std::move(recorder).Finish();
   series.values.insert(series.values.end(), row.begin(), row.end());

@@ -71,7 +71,7 @@ ContactStepResult SphereContact::Apply(std::vector<PlyState>& plies, ProjectileS
   ContactStepResult out;
   const double r = proj.radius_m, r2 = r * r;
   const double inv_dt = 1.0 / dt;
-  double momentum = 0.0;  // z momentum given to nodes
+  long double momentum_x = 0.0L;  // z momentum given to nodes
   corrections_.clear();
   for (Window& w : windows_) {
     PlyState& p = plies[w.ply];
@@ -99,12 +99,17 @@ ContactStepResult SphereContact::Apply(std::vector<PlyState>& plies, ProjectileS
                                        p.prev_vz[n], ux * inv_dt, uy * inv_dt, uz * inv_dt);
         p.x[n] += ux, p.y[n] += uy, p.z[n] += uz;
         p.vx[n] += ux * inv_dt, p.vy[n] += uy * inv_dt, p.vz[n] += uz * inv_dt;
-        momentum += m * uz * inv_dt;
+        // Summed in extended precision and rounded once: the terms of a
+        // quarter model are exact quarters/halves of the full model's, so the
+        // two impulses then round to the same value (x 4) and the models keep
+        // the same projectile history to the last bits before any failure.
+        momentum_x += static_cast<long double>(m * uz * inv_dt);
         corrections_.push_back({w.ply, n, ux * inv_dt, uy * inv_dt, uz * inv_dt});
         ++out.touching;
       }
     }
   }
+  const double momentum = static_cast<double>(momentum_x);
   out.impulse_n_s = -momentum;
   if (proj.prescribed) {
     // The driver holds the speed: the work it does is the energy a free

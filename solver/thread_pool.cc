@@ -18,17 +18,22 @@ ThreadPool::ThreadPool(int threads) {
 }
 
 ThreadPool::~ThreadPool() {
-  stop_.store(true);
-  generation_.fetch_add(1);
-  generation_.notify_all();
+  stop_.store(true, std::memory_order_release);
+  call_.fetch_add(1, std::memory_order_acq_rel);
+  call_.notify_all();
   for (auto& t : workers_) t.join();
 }
 
-void ThreadPool::Drain() {
+void ThreadPool::Drain(uint32_t call) {
   for (;;) {
-    const int i = next_.fetch_add(1, std::memory_order_relaxed);
-    if (i >= count_) break;
-    (*fn_)(i);
+    uint64_t t = ticket_.load(std::memory_order_acquire);
+    if (static_cast<uint32_t>(t >> 32) != call) return;  // a later call: not ours
+    const int item = static_cast<int>(t & 0xffffffffu);
+    if (item >= count_.load(std::memory_order_relaxed)) return;
+    if (!ticket_.compare_exchange_weak(t, t + 1, std::memory_order_acq_rel,
+                                       std::memory_order_acquire))
+      continue;
+    (*fn_.load(std::memory_order_relaxed))(item);
     done_.fetch_add(1, std::memory_order_release);
   }
 }
@@ -38,32 +43,33 @@ void ThreadPool::ParallelFor(int count, const std::function<void(int)>& fn) {
     for (int i = 0; i < count; ++i) fn(i);
     return;
   }
-  fn_ = &fn;
-  count_ = count;
+  const uint32_t call = call_.load(std::memory_order_relaxed) + 1;
+  fn_.store(&fn, std::memory_order_relaxed);
+  count_.store(count, std::memory_order_relaxed);
   done_.store(0, std::memory_order_relaxed);
-  next_.store(0, std::memory_order_relaxed);
-  generation_.fetch_add(1, std::memory_order_release);
-  generation_.notify_all();
-  Drain();
+  ticket_.store(static_cast<uint64_t>(call) << 32, std::memory_order_release);
+  call_.store(call, std::memory_order_release);
+  call_.notify_all();
+  Drain(call);
   while (done_.load(std::memory_order_acquire) < count) CpuRelax();
 }
 
 void ThreadPool::WorkerLoop() {
-  uint32_t seen = generation_.load();
+  uint32_t seen = call_.load(std::memory_order_acquire);
   for (;;) {
     // Spin a little (steps come every few tens of microseconds), then sleep.
     int spins = 0;
-    uint32_t g;
-    while ((g = generation_.load(std::memory_order_acquire)) == seen) {
+    uint32_t c;
+    while ((c = call_.load(std::memory_order_acquire)) == seen) {
       if (++spins < 20000) {
         CpuRelax();
       } else {
-        generation_.wait(seen);
+        call_.wait(seen, std::memory_order_acquire);
       }
     }
-    seen = g;
-    if (stop_.load()) return;
-    Drain();
+    seen = c;
+    if (stop_.load(std::memory_order_acquire)) return;
+    Drain(c);
   }
 }
 

@@ -2,10 +2,19 @@
 // too; workers spin briefly, then sleep on an atomic wait. Work items are
 // independent and write disjoint data, so results never depend on which
 // thread ran what.
+//
+// Hand-out protocol: one 64-bit ticket holds (call number << 32 | next item).
+// A worker claims an item with a compare-exchange on the ticket of the call it
+// woke for; a worker that is late (the call finished and the next began)
+// finds another call number and claims nothing. The caller publishes the
+// work (fn, count) before the ticket (release), and a claim acquires it, so
+// a claimed item always runs this call's fn, which is alive until every
+// claimed item has reported done.
 #ifndef LAMINATE_SOLVER_THREAD_POOL_H_
 #define LAMINATE_SOLVER_THREAD_POOL_H_
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <thread>
 #include <vector>
@@ -25,14 +34,16 @@ class ThreadPool {
 
  private:
   void WorkerLoop();
-  void Drain();
+  void Drain(uint32_t call);
 
   std::vector<std::thread> workers_;
-  const std::function<void(int)>* fn_ = nullptr;
-  int count_ = 0;
-  std::atomic<int> next_{0};
+  // Written by the caller before the ticket is published (atomics only so
+  // that a late worker's read, which it then discards, is not a data race).
+  std::atomic<const std::function<void(int)>*> fn_{nullptr};
+  std::atomic<int> count_{0};
+  std::atomic<uint64_t> ticket_{0};
   std::atomic<int> done_{0};
-  std::atomic<uint32_t> generation_{0};
+  std::atomic<uint32_t> call_{0};  // wakes the workers
   std::atomic<bool> stop_{false};
 };
 

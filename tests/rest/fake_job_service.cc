@@ -37,8 +37,8 @@ bool ForcedCode(const std::string& id, grpc::Status* status) {
 
 class SeriesWriter final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk> {
  public:
-  explicit SeriesWriter(std::vector<v1::TimeSeriesChunk> chunks)
-      : chunks_(std::move(chunks)) {
+  SeriesWriter(std::vector<v1::TimeSeriesChunk> chunks, int fail_after)
+      : chunks_(std::move(chunks)), fail_after_(fail_after) {
     Next();
   }
   void OnWriteDone(bool ok) override {
@@ -52,13 +52,16 @@ class SeriesWriter final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk> 
 
  private:
   void Next() {
-    if (next_ < chunks_.size()) {
+    if (fail_after_ >= 0 && next_ == static_cast<size_t>(fail_after_)) {
+      Finish(grpc::Status(grpc::StatusCode::INTERNAL, "store read failed"));
+    } else if (next_ < chunks_.size()) {
       StartWrite(&chunks_[next_++]);
     } else {
       Finish(grpc::Status::OK);
     }
   }
   std::vector<v1::TimeSeriesChunk> chunks_;
+  const int fail_after_;
   size_t next_ = 0;
 };
 
@@ -271,6 +274,11 @@ void FakeJobService::RemoveWatcher(Watcher* watcher) {
   for (auto it = watcher_jobs_.begin(); it != watcher_jobs_.end();) {
     it = it->second == watcher ? watcher_jobs_.erase(it) : std::next(it);
   }
+}
+
+void FakeJobService::set_series_failure_after(int chunks) {
+  absl::MutexLock lock(&mu_);
+  series_failure_after_ = chunks;
 }
 
 void FakeJobService::SetTimeSeries(const std::string& id, v1::TimeSeries series) {
@@ -547,8 +555,10 @@ grpc::ServerWriteReactor<v1::TimeSeriesChunk>* FakeJobService::GetTimeSeries(
     const v1::GetTimeSeriesRequest* request) {
   std::vector<v1::TimeSeriesChunk> chunks;
   grpc::Status status;
+  int fail_after = -1;
   {
     absl::MutexLock lock(&mu_);
+    fail_after = series_failure_after_;
     auto it = jobs_.find(request->id());
     if (it == jobs_.end()) {
       status = grpc::Status(grpc::StatusCode::NOT_FOUND, "no job");
@@ -615,7 +625,7 @@ grpc::ServerWriteReactor<v1::TimeSeriesChunk>* FakeJobService::GetTimeSeries(
     void OnDone() override { delete this; }
   };
   if (!status.ok()) return new Failing(status);
-  return new SeriesWriter(std::move(chunks));
+  return new SeriesWriter(std::move(chunks), fail_after);
 }
 
 FakeServer::FakeServer() {

@@ -42,6 +42,8 @@ class FakeJobService final : public v1::JobService::CallbackService {
   // Ends every open WatchJob stream with OK before the job's end (a drain).
   void EndWatchers();
   int watcher_count();
+  // GetTimeSeries fails with INTERNAL after this many chunks (-1: never).
+  void set_series_failure_after(int chunks);
   // Replaces the stored time series of a job.
   void SetTimeSeries(const std::string& id, v1::TimeSeries series);
   // A job in the given state, without the submit path.
@@ -105,6 +107,7 @@ class FakeJobService final : public v1::JobService::CallbackService {
   bool auto_run_ ABSL_GUARDED_BY(mu_) = false;
   int auto_steps_ ABSL_GUARDED_BY(mu_) = 5;
   bool shutting_down_ ABSL_GUARDED_BY(mu_) = false;
+  int series_failure_after_ ABSL_GUARDED_BY(mu_) = -1;
   std::vector<std::thread> runners_ ABSL_GUARDED_BY(mu_);
 };
 

@@ -478,6 +478,27 @@ TEST_F(RestGatewayTest, TimeSeriesErrorsBeforeTheFirstChunk) {
   EXPECT_EQ(res->status, 400);
 }
 
+TEST_F(RestGatewayTest, TimeSeriesFailingMidStreamIsCutShort) {
+  std::string id = fake().CreateJob(Job::SUCCEEDED);
+  fake().SetTimeSeries(id, MakeSeries(5000));
+  fake().set_series_failure_after(2);
+  std::string body;
+  auto res = http_->Get("/v1/jobs/" + id + "/timeseries?chunk_rows=1000",
+                        [&](const char* data, size_t n) {
+                          body.append(data, n);
+                          return true;
+                        });
+  // The status line said 200 before the failure: the client must see an
+  // incomplete transfer, never a complete-looking document.
+  EXPECT_FALSE(res);
+  EXPECT_THAT(body, StartsWith("{\"columns\""));
+  EXPECT_FALSE(absl::EndsWith(body, "]}\n"));
+  fake().set_series_failure_after(0);
+  res = http_->Get("/v1/jobs/" + id + "/timeseries");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 500);  // before the first chunk: a plain error
+}
+
 TEST_F(RestGatewayTest, EmptyTimeSeries) {
   std::string id = fake().CreateJob(Job::SUCCEEDED);
   auto res = http_->Get("/v1/jobs/" + id + "/timeseries");

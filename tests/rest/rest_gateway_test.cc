@@ -576,6 +576,25 @@ TEST_F(RestGatewayTest, OverflowFrameCarriesNoId) {
   EXPECT_TRUE(got_two);
 }
 
+TEST_F(RestGatewayTest, BrokenEventStreamEndsWithAnErrorEvent) {
+  std::string id = fake().CreateJob(Job::RUNNING);  // 1, 2
+  std::vector<SseFrame> frames;
+  std::thread reader([&] { frames = ReadEvents("/v1/jobs/" + id + "/events", 100); });
+  for (int i = 0; i < 300 && fake().watcher_count() == 0; ++i) {
+    absl::SleepFor(absl::Milliseconds(10));
+  }
+  absl::SleepFor(absl::Milliseconds(100));
+  fake().DropWatchers();
+  reader.join();
+  ASSERT_EQ(frames.size(), 3u);
+  EXPECT_EQ(frames[1].id, "2");
+  EXPECT_EQ(frames[2].event, "error");
+  EXPECT_FALSE(frames[2].has_id);
+  ErrorReply error = ParseError(frames[2].data);
+  EXPECT_EQ(error.code, 503);
+  EXPECT_EQ(error.status, "UNAVAILABLE");
+}
+
 TEST_F(RestGatewayTest, EventsOfAnUnknownJobAre404) {
   int status = 0;
   auto client = NewClient();

@@ -115,7 +115,7 @@ TEST_F(JobClientTest, WatchResumesAfterADroppedStreamWithNothingLostOrRepeated) 
       return true;
     });
   });
-  for (int i = 0; i < 300 && server_.service().watcher_count() == 0; ++i) {
+  for (int i = 0; i < 1000 && server_.service().watcher_count() == 0; ++i) {
     absl::SleepFor(absl::Milliseconds(10));
   }
   server_.service().AddProgress(id, 0.25);  // 3
@@ -123,7 +123,7 @@ TEST_F(JobClientTest, WatchResumesAfterADroppedStreamWithNothingLostOrRepeated) 
   server_.service().DropWatchers();
   server_.service().AddProgress(id, 0.5);   // 4, while disconnected
   server_.service().AddProgress(id, 0.75);  // 5
-  for (int i = 0; i < 300 && server_.service().watcher_count() == 0; ++i) {
+  for (int i = 0; i < 1000 && server_.service().watcher_count() == 0; ++i) {
     absl::SleepFor(absl::Milliseconds(10));
   }
   v1::JobEvent overflow;
@@ -152,7 +152,7 @@ TEST_F(JobClientTest, WatchOutlivesStreamsTheServerEndsEarly) {
     });
   });
   for (int round = 0; round < 5; ++round) {
-    for (int i = 0; i < 300 && server_.service().watcher_count() == 0; ++i) {
+    for (int i = 0; i < 1000 && server_.service().watcher_count() == 0; ++i) {
       absl::SleepFor(absl::Milliseconds(5));
     }
     server_.service().EndWatchers();

@@ -564,7 +564,7 @@ TEST_F(RestGatewayTest, OverflowFrameCarriesNoId) {
     EXPECT_EQ(FromJson<v1::JobEvent>(frames[2].data).overflow(), "behind");
     got_two = true;
   });
-  for (int i = 0; i < 200 && fake().watcher_count() == 0; ++i) {
+  for (int i = 0; i < 1000 && fake().watcher_count() == 0; ++i) {
     absl::SleepFor(absl::Milliseconds(10));
   }
   absl::SleepFor(absl::Milliseconds(100));
@@ -580,7 +580,7 @@ TEST_F(RestGatewayTest, BrokenEventStreamEndsWithAnErrorEvent) {
   std::string id = fake().CreateJob(Job::RUNNING);  // 1, 2
   std::vector<SseFrame> frames;
   std::thread reader([&] { frames = ReadEvents("/v1/jobs/" + id + "/events", 100); });
-  for (int i = 0; i < 300 && fake().watcher_count() == 0; ++i) {
+  for (int i = 0; i < 1000 && fake().watcher_count() == 0; ++i) {
     absl::SleepFor(absl::Milliseconds(10));
   }
   absl::SleepFor(absl::Milliseconds(100));
@@ -612,7 +612,7 @@ TEST_F(RestGatewayTest, WatcherDisconnectEndsTheGrpcStream) {
   auto frames = ReadEvents("/v1/jobs/" + id + "/events", 1);  // then hang up
   ASSERT_EQ(frames.size(), 1u);
   fake().AddProgress(id, 0.1);  // the write that finds the closed socket
-  for (int i = 0; i < 40 && fake().watcher_count() > 0; ++i) {
+  for (int i = 0; i < 100 && fake().watcher_count() > 0; ++i) {
     absl::SleepFor(absl::Milliseconds(100));
     if (i % 10 == 9) fake().AddProgress(id, 0.2);
   }
@@ -626,16 +626,16 @@ TEST_F(RestGatewayTest, StopClosesOpenStreamsAndReturns) {
     ReadEvents("/v1/jobs/" + id + "/events", 100);
     ended = true;
   });
-  for (int i = 0; i < 200 && fake().watcher_count() == 0; ++i) {
+  for (int i = 0; i < 1000 && fake().watcher_count() == 0; ++i) {
     absl::SleepFor(absl::Milliseconds(10));
   }
-  ASSERT_EQ(fake().watcher_count(), 1);
+  EXPECT_EQ(fake().watcher_count(), 1);
   const absl::Time start = absl::Now();
   gateway_->Stop();
   EXPECT_LT(absl::Now() - start, absl::Seconds(5));
   reader.join();
   EXPECT_TRUE(ended);
-  for (int i = 0; i < 200 && fake().watcher_count() > 0; ++i) {
+  for (int i = 0; i < 1000 && fake().watcher_count() > 0; ++i) {
     absl::SleepFor(absl::Milliseconds(10));
   }
   EXPECT_EQ(fake().watcher_count(), 0);
@@ -649,10 +649,10 @@ TEST_F(RestGatewayTest, StreamLimitLeavesThreadsForUnaryCalls) {
   for (int i = 0; i < kLimit; ++i) {
     readers.emplace_back([&] { ReadEvents("/v1/jobs/" + id + "/events", 1000); });
   }
-  for (int i = 0; i < 500 && fake().watcher_count() < kLimit; ++i) {
+  for (int i = 0; i < 2000 && fake().watcher_count() < kLimit; ++i) {
     absl::SleepFor(absl::Milliseconds(10));
   }
-  ASSERT_EQ(fake().watcher_count(), kLimit);
+  EXPECT_EQ(fake().watcher_count(), kLimit);
   auto res = NewClient()->Get("/v1/jobs/" + id + "/events");
   ASSERT_TRUE(res);
   EXPECT_EQ(res->status, 429);

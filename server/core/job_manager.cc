@@ -476,6 +476,9 @@ absl::StatusOr<SeriesCursor> JobManager::OpenSeries(const v1::GetTimeSeriesReque
       c.names.push_back(name);
     }
   }
+  // Keep every message far below gRPC's 4 MiB default: at most 1 MiB of values.
+  const int max_rows = std::max<int>(1, (1 << 20) / (8 * static_cast<int>(c.columns.size())));
+  c.chunk_rows = std::min(c.chunk_rows, max_rows);
   return c;
 }
 

@@ -117,6 +117,8 @@ class JobManager {
   absl::Status Delete(const std::string& id);
   absl::StatusOr<v1::GetResultResponse> GetResult(const std::string& id);
   absl::StatusOr<std::unique_ptr<Watcher>> Watch(const std::string& id, int64_t after_sequence);
+  // Rows per chunk: as asked (default 1000, max 10000), and at most 1 MiB of
+  // values per chunk.
   absl::StatusOr<SeriesCursor> OpenSeries(const v1::GetTimeSeriesRequest& request);
   // The next chunk; false when the series is exhausted (the first call
   // always gives a chunk, with the column names, even for no rows).

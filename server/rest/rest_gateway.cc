@@ -186,6 +186,10 @@ class RestGateway::Impl {
       impl_->active_streams_.fetch_sub(1);
     }
     StreamPump<Response>& pump() { return pump_; }
+    bool gateway_stopping() {
+      absl::MutexLock lock(&impl_->mu_);
+      return impl_->stopping_;
+    }
 
     // Per-response state kept by the content provider.
     Response first;
@@ -319,6 +323,11 @@ void RestGateway::Impl::Stop() {
     stopped_ = true;
     stopping_ = true;
     for (grpc::ClientContext* context : calls_) context->TryCancel();
+  }
+  // Let the cancelled streams write their last frame (a bounded wait).
+  const absl::Time deadline = absl::Now() + absl::Seconds(2);
+  while (active_streams_.load() > 0 && absl::Now() < deadline) {
+    absl::SleepFor(absl::Milliseconds(5));
   }
   http_.stop();
   if (thread_.joinable()) thread_.join();
@@ -523,8 +532,13 @@ void RestGateway::Impl::HandleWatch(const httplib::Request& http,
           case StreamPump<JobEvent>::Next::kDone: {
             grpc::Status status = stream->pump().status();
             if (!status.ok()) {
+              absl::Status error = FromGrpc(status);
+              if (stream->gateway_stopping()) {
+                error = absl::UnavailableError(
+                    "server shutting down: reconnect with Last-Event-ID");
+              }
               std::string frame = absl::StrCat(
-                  "event: error\ndata: ", ErrorBody(FromGrpc(status)), "\n\n");
+                  "event: error\ndata: ", ErrorBody(error), "\n\n");
               sink.write(frame.data(), frame.size());
             }
             sink.done();

@@ -622,8 +622,9 @@ TEST_F(RestGatewayTest, WatcherDisconnectEndsTheGrpcStream) {
 TEST_F(RestGatewayTest, StopClosesOpenStreamsAndReturns) {
   std::string id = fake().CreateJob(Job::QUEUED);  // never finishes
   std::atomic<bool> ended{false};
+  std::vector<SseFrame> frames;
   std::thread reader([&] {
-    ReadEvents("/v1/jobs/" + id + "/events", 100);
+    frames = ReadEvents("/v1/jobs/" + id + "/events", 100);
     ended = true;
   });
   for (int i = 0; i < 1000 && fake().watcher_count() == 0; ++i) {
@@ -635,6 +636,9 @@ TEST_F(RestGatewayTest, StopClosesOpenStreamsAndReturns) {
   EXPECT_LT(absl::Now() - start, absl::Seconds(5));
   reader.join();
   EXPECT_TRUE(ended);
+  ASSERT_EQ(frames.size(), 2u);  // QUEUED, then the reason it ended
+  EXPECT_EQ(frames[1].event, "error");
+  EXPECT_EQ(ParseError(frames[1].data).status, "UNAVAILABLE");
   for (int i = 0; i < 1000 && fake().watcher_count() > 0; ++i) {
     absl::SleepFor(absl::Milliseconds(10));
   }

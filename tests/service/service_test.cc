@@ -6,6 +6,7 @@
 #include <unistd.h>
 #include <sys/types.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <map>
@@ -102,9 +103,11 @@ class ServiceTest : public ::testing::Test {
   // Starts (or restarts) the server on db_.
   void StartServer(int workers, std::vector<std::string> extra = {}) {
     std::vector<std::string> args = {"--workers", std::to_string(workers), "--lease-seconds", "2",
-                                     "--grace-seconds", "5",
                                      "--worker-arg=--server-timeout-seconds=10",
                                      "--worker-arg=--lease-wait-seconds=2"};
+    if (std::find(extra.begin(), extra.end(), "--grace-seconds") == extra.end()) {
+      args.insert(args.end(), {"--grace-seconds", "5"});
+    }
     args.insert(args.end(), extra.begin(), extra.end());
     server_ = std::make_unique<ServerProcess>(db_, dir_.path() + "/server.log", args);
     ASSERT_TRUE(server_->Start()) << "server did not start; see " << dir_.path() << "/server.log";
@@ -855,6 +858,51 @@ TEST_F(ServiceTest, SigtermDrainsAndQueuedJobsSurviveARestart) {
     Job j = WaitFinal(id);
     EXPECT_EQ(j.state(), Job::SUCCEEDED) << j.error();
   }
+}
+
+TEST_F(ServiceTest, SigtermLetsRunningJobsFinishWithinTheGracePeriod) {
+  StartServer(1, {"--grace-seconds", "60"});
+  Job job = SubmitOk(LongScene(10e-3), true);
+  WaitProgress(job.id());
+  ASSERT_EQ(kill(server_->pid(), SIGTERM), 0);
+  // Draining: new jobs are refused.
+  absl::SleepFor(absl::Milliseconds(200));
+  v1::SubmitJobRequest req;
+  *req.mutable_scene() = SmallScene(9);
+  Job refused;
+  EXPECT_EQ(Submit(req, &refused).error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_EQ(server_->Terminate(), 0);
+  StartServer(0);
+  Job done = GetJob(job.id());
+  EXPECT_EQ(done.state(), Job::SUCCEEDED) << done.error();
+  EXPECT_EQ(done.attempts(), 1);
+}
+
+TEST_F(ServiceTest, SigtermReturnsRunningJobsToTheQueueAfterTheGracePeriod) {
+  StartServer(1, {"--grace-seconds", "0.2"});
+  Job job = SubmitOk(LongScene(0.2), true);
+  WaitProgress(job.id());
+  EXPECT_EQ(server_->Terminate(), 0);
+  StartServer(0);
+  Job queued = GetJob(job.id());
+  EXPECT_EQ(queued.state(), Job::QUEUED);
+  EXPECT_EQ(queued.attempts(), 0);  // the interrupted attempt does not count
+  // A worker picks it up again after a restart with workers.
+  EXPECT_EQ(server_->Terminate(), 0);
+  StartServer(1);
+  // (WaitProgress would see the first attempt's events.)
+  absl::Time deadline = absl::Now() + absl::Seconds(20);
+  while (GetJob(job.id()).state() != Job::RUNNING && absl::Now() < deadline) {
+    absl::SleepFor(absl::Milliseconds(20));
+  }
+  v1::CancelJobRequest cancel;
+  cancel.set_id(job.id());
+  Job resp;
+  grpc::ClientContext ctx;
+  ASSERT_TRUE(jobs_->CancelJob(&ctx, cancel, &resp).ok());
+  Job done = WaitFinal(job.id());
+  EXPECT_EQ(done.state(), Job::CANCELLED);
+  EXPECT_EQ(done.attempts(), 1);
 }
 
 TEST_F(ServiceTest, ASecondServerOnTheSameDatabaseIsRefused) {

@@ -17,9 +17,9 @@
 ARG DEBIAN_IMAGE=debian:12
 
 FROM ${DEBIAN_IMAGE} AS build
-# -march=native like scripts/test.sh by default; pass
-# --build-arg LAMINATE_NATIVE=OFF for an image that runs on any x86-64.
-ARG LAMINATE_NATIVE=ON
+# -march=x86-64-v3 (AVX2) like scripts/test.sh by default; pass
+# --build-arg LAMINATE_ARCH= for an image that runs on any x86-64.
+ARG LAMINATE_ARCH=x86-64-v3
 # ctest, as scripts/test.sh runs it; --build-arg LAMINATE_RUN_TESTS=0 skips it.
 ARG LAMINATE_RUN_TESTS=1
 WORKDIR /src
@@ -28,7 +28,7 @@ RUN bash scripts/install-deps.sh
 COPY . .
 # == scripts/test.sh: cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
-      -DLAMINATE_NATIVE=${LAMINATE_NATIVE}
+      -DLAMINATE_ARCH=${LAMINATE_ARCH}
 # == scripts/test.sh: cmake --build build -j "$(nproc)"
 RUN cmake --build build -j "$(nproc)"
 # == scripts/test.sh: ctest --test-dir build --output-on-failure -j "$(nproc)"

@@ -209,6 +209,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
   std::string reason = absl::StrFormat("end time %.6g s reached", m_.end_time_s);
   int64_t step = 0;
   bool stop = false;
+  auto last_report = wall0;
 
   auto record = [&](const internal::LedgerRow& L, double t) {
     row = {t,
@@ -322,8 +323,18 @@ RunResult SimulationImpl::Run(Observer* observer) {
       TakeSnapshot(t1, result);
       ++next_snap;
     }
-    if (observer && t1 >= next_progress) {
-      next_progress += progress_dt;
+    // Progress every progress interval of simulated time, and at least every
+    // quarter second of wall time (checked every 64 steps), so that a cancel
+    // or Ctrl-C is seen promptly also in slow runs. Observers only read: the
+    // physics does not depend on when they are called.
+    bool report = observer && t1 >= next_progress;
+    if (observer && !report && (step & 63) == 63) {
+      const auto now = std::chrono::steady_clock::now();
+      report = now - last_report >= std::chrono::milliseconds(250);
+    }
+    if (report) {
+      last_report = std::chrono::steady_clock::now();
+      while (next_progress <= t1) next_progress += progress_dt;
       ProgressFrame f;
       f.time_s = t1;
       f.end_time_s = m_.end_time_s;

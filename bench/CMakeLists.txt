@@ -6,3 +6,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/solver_bench.cc)
   add_executable(solver_bench solver_bench.cc)
   target_link_libraries(solver_bench PRIVATE laminate_convert laminate_solver)
 endif()
+
+if(TARGET laminate-server AND TARGET laminate-worker)
+  add_executable(service_bench service_bench.cc ${PROJECT_SOURCE_DIR}/tests/service/server_process.cc)
+  target_include_directories(service_bench PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(service_bench PRIVATE laminate_grpc gRPC::grpc++ SQLite::SQLite3 Threads::Threads)
+  target_compile_definitions(service_bench PRIVATE
+    LAMINATE_SERVER_PATH="$<TARGET_FILE:laminate-server>"
+    LAMINATE_WORKER_PATH="$<TARGET_FILE:laminate-worker>")
+  add_dependencies(service_bench laminate-server laminate-worker)
+endif()

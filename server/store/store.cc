@@ -73,15 +73,19 @@ absl::Status Store::Migrate() {
 
 absl::Status Store::Write(std::function<absl::Status(Txn&)> op) {
   auto start = std::chrono::steady_clock::now();
-  std::future<absl::Status> done;
+  auto done = std::make_shared<Done>();
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (closing_) return absl::UnavailableError("store closed");
-    queue_.push_back(Op{std::move(op), {}});
-    done = queue_.back().done.get_future();
+    queue_.push_back(Op{std::move(op), done});
   }
   cv_.notify_one();
-  absl::Status s = done.get();
+  absl::Status s;
+  {
+    std::unique_lock<std::mutex> lock(done->mu);
+    done->cv.wait(lock, [&] { return done->done; });
+    s = done->status;
+  }
   write_latency_.Record(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   return s;
@@ -131,7 +135,12 @@ void Store::WriterLoop() {
     }
     for (size_t i = 0; i < batch.size(); ++i) {
       for (auto& fn : txns[i].on_commit()) fn();
-      batch[i].done.set_value(results[i]);
+      {
+        std::lock_guard<std::mutex> lock(batch[i].done->mu);
+        batch[i].done->status = results[i];
+        batch[i].done->done = true;
+      }
+      batch[i].done->cv.notify_all();
     }
   }
 }

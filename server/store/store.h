@@ -11,7 +11,6 @@
 #include <condition_variable>
 #include <deque>
 #include <functional>
-#include <future>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -77,9 +76,17 @@ class Store {
   void Close();
 
  private:
+  // Completion of one queued operation (a mutex and condition variable, not
+  // std::promise, so that thread sanitizers see the hand-over).
+  struct Done {
+    std::mutex mu;
+    std::condition_variable cv;
+    bool done = false;
+    absl::Status status;
+  };
   struct Op {
     std::function<absl::Status(Txn&)> fn;
-    std::promise<absl::Status> done;
+    std::shared_ptr<Done> done;
   };
   explicit Store(const StoreOptions& options) : options_(options) {}
   absl::Status Migrate();

@@ -19,7 +19,7 @@
 #include "google/protobuf/message.h"
 #include "google/protobuf/reflection.h"
 #include "proto_convert/sha256.h"
-#include "solver/simulation.h"
+#include "solver/scene_estimate.h"
 
 namespace laminate::convert {
 namespace {

@@ -28,7 +28,7 @@
 #include "server/grpc/job_service.h"
 #include "server/grpc/worker_service.h"
 #include "server/store/store.h"
-#include "solver/simulation.h"
+#include "solver/scene_estimate.h"
 #include "spdlog/sinks/stdout_sinks.h"
 #include "spdlog/spdlog.h"
 

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_format.h"
 #include "solver/fibre_elements.h"
+#include "solver/scene_estimate.h"
 #include "solver/time_step.h"
 
 namespace laminate::solver::internal {
@@ -64,13 +65,6 @@ void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, doubl
 }
 
 }  // namespace
-
-double DefaultEndTime(const Scene& scene) {
-  // Long enough for the slowest interesting event: the projectile travelling
-  // twice the smaller half-span, plus the wave crossing time.
-  const double half = 0.5 * std::min(scene.target.size_x_m, scene.target.size_y_m);
-  return 2.0 * 2.0 * half / scene.projectile.velocity_m_s + 100e-6;
-}
 
 absl::StatusOr<Model> BuildModel(const Scene& scene) {
   Model m;

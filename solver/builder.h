@@ -28,7 +28,6 @@ struct Model {
   int64_t nodes = 0, elements = 0;
 };
 
-double DefaultEndTime(const Scene& scene);
 absl::StatusOr<Model> BuildModel(const Scene& scene);
 
 }  // namespace laminate::solver::internal

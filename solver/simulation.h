@@ -11,11 +11,9 @@
 #include "solver/observer.h"
 #include "solver/run_result.h"
 #include "solver/scene.h"
+#include "solver/scene_estimate.h"
 
 namespace laminate::solver {
-
-// The solver's version, part of the cache key of every stored result.
-const char* SolverVersion();
 
 struct SimulationOptions {
   // Worker threads for the node/element stages. Results are bit-identical
@@ -29,20 +27,6 @@ struct SimulationOptions {
   // Leave the projectile out altogether (free vibration of the target).
   bool without_projectile = false;
 };
-
-// Derived numbers of a scene, for validation and for users (docs, limits).
-struct SceneEstimate {
-  int64_t nodes = 0;
-  int64_t elements = 0;
-  double stable_time_step_s = 0;
-  double time_step_s = 0;
-  double end_time_s = 0;
-  int64_t max_steps = 0;
-};
-
-// Cheap: no allocation of the node arrays. Fails with InvalidArgument for a
-// time step above the stable limit (unless allowed).
-absl::StatusOr<SceneEstimate> EstimateScene(const Scene& scene);
 
 class Simulation {
  public:

@@ -26,34 +26,15 @@
 
 #include "laminate/v1/jobs.grpc.pb.h"
 #include "tests/service/server_process.h"
+#include "tests/service/test_scenes.h"
 
 namespace {
 namespace v1 = laminate::v1;
 using Clock = std::chrono::system_clock;
 
+// The service tests' small scene (tests/service/test_scenes.h).
 v1::Scene TinyScene(double velocity, double end_time_s) {
-  v1::Scene s;
-  s.set_name("service bench");
-  auto* m = s.add_materials();
-  m->set_name("yarn");
-  m->set_law(v1::ELASTIC);
-  m->set_elastic_modulus_pa(74e9);
-  m->set_density_kg_m3(1440);
-  auto* p = s.add_plies();
-  p->set_kind(v1::WOVEN);
-  p->set_fibre_material(0);
-  p->set_element_length_m(1e-3);
-  p->set_areal_density_kg_m2(0.2);
-  p->set_fibre_mass_fraction(1.0);
-  s.mutable_target()->set_size_x_m(0.02);
-  s.mutable_target()->set_size_y_m(0.02);
-  for (v1::Edge e : {v1::X_MIN, v1::X_MAX, v1::Y_MIN, v1::Y_MAX}) s.mutable_target()->add_clamped_edges(e);
-  s.set_symmetry(v1::QUARTER);
-  s.mutable_projectile()->set_diameter_m(5e-3);
-  s.mutable_projectile()->set_mass_kg(3.5e-3);
-  s.mutable_projectile()->set_velocity_m_s(velocity);
-  s.mutable_controls()->set_end_time_s(end_time_s);
-  return s;
+  return laminate::testing::SmallScene(velocity, end_time_s);
 }
 
 double Micros(const google::protobuf::Timestamp& t) { return t.seconds() * 1e6 + t.nanos() / 1e3; }

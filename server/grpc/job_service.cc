@@ -5,22 +5,10 @@
 #include <mutex>
 
 #include "server/grpc/status_mapping.h"
+#include "server/grpc/unary.h"
 
 namespace laminate::server {
 namespace {
-
-// Runs `work` (returning absl::StatusOr<T>) on the pool and finishes the call.
-template <typename T, typename Work>
-grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* ctx, ThreadPool* pool, T* response,
-                                Work work) {
-  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  pool->Schedule([reactor, response, work = std::move(work)]() mutable {
-    auto result = work();
-    if (result.ok()) *response = std::move(*result);
-    reactor->Finish(ToGrpcStatus(result.status()));
-  });
-  return reactor;
-}
 
 // --- WatchJob ---------------------------------------------------------------
 

@@ -1,23 +1,9 @@
 #include "server/grpc/worker_service.h"
 
 #include "server/grpc/status_mapping.h"
+#include "server/grpc/unary.h"
 
 namespace laminate::server {
-namespace {
-
-template <typename T, typename Work>
-grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* ctx, ThreadPool* pool, T* response,
-                                Work work) {
-  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  pool->Schedule([reactor, response, work = std::move(work)]() mutable {
-    auto result = work();
-    if (result.ok()) *response = std::move(*result);
-    reactor->Finish(ToGrpcStatus(result.status()));
-  });
-  return reactor;
-}
-
-}  // namespace
 
 grpc::ServerUnaryReactor* WorkerServiceImpl::LeaseJob(grpc::CallbackServerContext* ctx,
                                                       const v1::LeaseJobRequest* request,

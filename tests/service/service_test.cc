@@ -27,39 +27,12 @@
 #include "laminate/v1/jobs.grpc.pb.h"
 #include "laminate/v1/worker.grpc.pb.h"
 #include "tests/service/server_process.h"
+#include "tests/service/test_scenes.h"
 
 namespace laminate::testing {
 namespace {
 
 using v1::Job;
-
-// A single elastic woven ply, 20 x 20 mm, 1 mm elements, quarter model:
-// runs in milliseconds.
-v1::Scene SmallScene(double velocity_m_s = 100, double end_time_s = 20e-6) {
-  v1::Scene s;
-  s.set_name("service-test small");
-  v1::Material* m = s.add_materials();
-  m->set_name("yarn");
-  m->set_law(v1::ELASTIC);
-  m->set_elastic_modulus_pa(74e9);
-  m->set_strength_pa(0);
-  m->set_density_kg_m3(1440);
-  v1::Ply* p = s.add_plies();
-  p->set_kind(v1::WOVEN);
-  p->set_fibre_material(0);
-  p->set_element_length_m(1e-3);
-  p->set_areal_density_kg_m2(0.2);
-  p->set_fibre_mass_fraction(1.0);
-  s.mutable_target()->set_size_x_m(0.02);
-  s.mutable_target()->set_size_y_m(0.02);
-  for (v1::Edge e : {v1::X_MIN, v1::X_MAX, v1::Y_MIN, v1::Y_MAX}) s.mutable_target()->add_clamped_edges(e);
-  s.set_symmetry(v1::QUARTER);
-  s.mutable_projectile()->set_diameter_m(5e-3);
-  s.mutable_projectile()->set_mass_kg(3.5e-3);
-  s.mutable_projectile()->set_velocity_m_s(velocity_m_s);
-  s.mutable_controls()->set_end_time_s(end_time_s);
-  return s;
-}
 
 // The same kind of target, bigger, pushed slowly at a prescribed speed for
 // a long simulated time: runs for seconds (watch, cancel, kill tests). About

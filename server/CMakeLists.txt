@@ -7,7 +7,8 @@ add_library(laminate_server_store STATIC
   store/sqlite.cc
   store/schema.cc
   store/store.cc
-  store/job_store.cc)
+  store/job_store.cc
+  store/executor_store.cc)
 target_include_directories(laminate_server_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(laminate_server_store
   PUBLIC laminate_proto SQLite::SQLite3 absl::status absl::statusor absl::strings
@@ -16,7 +17,12 @@ target_link_libraries(laminate_server_store
 add_library(laminate_server_core STATIC
   core/progress_hub.cc
   core/job_manager.cc
-  executor/local_process_executor.cc)
+  core/job_manager_executor.cc
+  executor/command.cc
+  executor/local_process_executor.cc
+  executor/slurm_commands.cc
+  executor/slurm_executor.cc
+  executor/slurm_flags.cc)
 target_include_directories(laminate_server_core PUBLIC ${PROJECT_SOURCE_DIR})
 # laminate_convert validates and hashes scenes at submission (it calls the
 # solver's cheap EstimateScene; no solver run happens in the server).

@@ -25,6 +25,7 @@
 #include "server/common/thread_pool.h"
 #include "server/core/job_manager.h"
 #include "server/executor/local_process_executor.h"
+#include "server/executor/slurm_flags.h"
 #include "server/grpc/job_service.h"
 #include "server/grpc/worker_service.h"
 #include "server/store/store.h"
@@ -57,6 +58,7 @@ struct Flags {
   int64_t watch_max_lag = 10000;
   bool db_sync_normal = false;
   std::string log_level = "info";
+  laminate::server::SlurmFlags slurm;
 };
 
 // "HOST:PORT" -> (host, port); accepts [v6]:port.
@@ -113,6 +115,10 @@ int Serve(const Flags& flags, sigset_t signals) {
   job_options.watcher_buffer = static_cast<size_t>(std::max(1, flags.watch_buffer));
   job_options.watcher_max_lag = flags.watch_max_lag;
   job_options.solver_version = laminate::solver::SolverVersion();
+  if (flags.slurm.enabled) {
+    job_options.route = laminate::server::SlurmRouter(flags.slurm.min_node_steps);
+    job_options.dedicated_executors = {laminate::server::SlurmExecutor::kName};
+  }
   laminate::server::JobManager manager(store->get(), job_options);
   manager.Start();
 
@@ -147,12 +153,14 @@ int Serve(const Flags& flags, sigset_t signals) {
     return 1;
   }
   std::unique_ptr<laminate::server::LocalProcessExecutor> executor;
-  auto metrics = [&manager, &executor] {
+  std::unique_ptr<laminate::server::SlurmExecutor> slurm;
+  auto metrics = [&manager, &executor, &slurm] {
     std::string text = manager.MetricsText();
     absl::StrAppend(&text,
                     "# HELP laminate_local_workers Local worker processes alive.\n"
                     "# TYPE laminate_local_workers gauge\nlaminate_local_workers ",
                     executor ? executor->live_workers() : 0, "\n");
+    if (slurm) absl::StrAppend(&text, slurm->MetricsText());
     return text;
   };
 #if defined(LAMINATE_HAVE_REST)
@@ -208,8 +216,31 @@ int Serve(const Flags& flags, sigset_t signals) {
       return 1;
     }
   }
-  spdlog::info("event=server_ready grpc_port={} workers={} lease_s={} db={}", grpc_port, workers,
-               flags.lease_seconds, flags.db);
+  if (flags.slurm.enabled) {
+    laminate::server::SlurmExecutorOptions slurm_options = flags.slurm.options;
+    if (slurm_options.worker_path.empty()) {
+      slurm_options.worker_path =
+          flags.worker_path.empty() ? DefaultWorkerPath() : flags.worker_path;
+    }
+    slurm_options.poll_interval =
+        absl::Milliseconds(static_cast<int64_t>(flags.slurm.poll_seconds * 1000));
+    // Nodes dial the listen address; a wildcard one is named by this host.
+    std::string host = grpc_host;
+    if (host == "0.0.0.0" || host == "::" || host.empty()) {
+      char name[256] = {0};
+      gethostname(name, sizeof(name) - 1);
+      host = name;
+    }
+    if (host.find(':') != std::string::npos) host = absl::StrCat("[", host, "]");
+    slurm = std::make_unique<laminate::server::SlurmExecutor>(&manager, slurm_options);
+    absl::Status s = slurm->Start(absl::StrCat(host, ":", grpc_port));
+    if (!s.ok()) {
+      spdlog::critical("event=executor_start_failed executor=slurm error=\"{}\"", s.ToString());
+      return 1;
+    }
+  }
+  spdlog::info("event=server_ready grpc_port={} workers={} slurm={} lease_s={} db={}", grpc_port,
+               workers, flags.slurm.enabled, flags.lease_seconds, flags.db);
 
   int sig = 0;
   sigwait(&signals, &sig);
@@ -222,6 +253,7 @@ int Serve(const Flags& flags, sigset_t signals) {
     spdlog::warn("event=drain_requeued status=\"{}\"", s.ToString());
   }
   if (executor) executor->Stop(absl::Seconds(3));
+  if (slurm) slurm->Stop(absl::Seconds(3));
   spdlog::info("event=drain_workers_stopped");
 #if defined(LAMINATE_HAVE_REST)
   (*gateway)->Stop();
@@ -274,6 +306,7 @@ int main(int argc, char** argv) {
                "PRAGMA synchronous=NORMAL (survives a crash, not a power loss)");
   app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
+  laminate::server::AddSlurmFlags(app, &flags.slurm);
   CLI11_PARSE(app, argc, argv);
 
   auto logger = spdlog::stderr_logger_mt("server");

@@ -1,4 +1,4 @@
-// laminate-worker --server HOST:PORT [--once] [--threads N]
+// laminate-worker --server HOST:PORT [--once] [--threads N] [--job ID [--executor-job-id REF]]
 // Leases jobs from a laminate-server, runs the solver, reports the results.
 #include <CLI/CLI.hpp>
 
@@ -23,6 +23,10 @@ int main(int argc, char** argv) {
   app.add_option("--lease-wait-seconds", lease_wait_s, "long-poll length when asking for a job")
       ->capture_default_str();
   app.add_option("--id", options.worker_id, "worker id (default host:pid:random)");
+  app.add_option("--job", options.job_id,
+                 "lease only this job, exit when it no longer waits (cluster executors)");
+  app.add_option("--executor-job-id", options.executor_job_id,
+                 "with --job: the cluster job this worker runs in (e.g. $SLURM_JOB_ID)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   options.server_timeout = absl::Seconds(server_timeout_s);

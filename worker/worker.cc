@@ -87,11 +87,14 @@ int Worker::Run() {
   spdlog::info("event=worker_start id={} server={} solver=\"{}\"", options_.worker_id,
                options_.server, solver::SolverVersion());
   absl::Duration backoff = absl::Milliseconds(100);
+  const absl::Time started = absl::Now();
   while (true) {
     v1::LeaseJobRequest request;
     request.set_worker_id(options_.worker_id);
     request.set_solver_version(solver::SolverVersion());
     request.set_wait_ms(static_cast<int32_t>(absl::ToInt64Milliseconds(options_.lease_wait)));
+    request.set_job_id(options_.job_id);
+    request.set_executor_job_id(options_.executor_job_id);
     v1::LeaseJobResponse response;
     grpc::ClientContext ctx;
     ctx.set_deadline(absl::ToChronoTime(absl::Now() + options_.lease_wait + absl::Seconds(5)));
@@ -111,6 +114,21 @@ int Worker::Run() {
     if (response.has_lease()) {
       RunJob(response.lease());
       if (options_.once) return 0;
+      continue;
+    }
+    if (!options_.job_id.empty()) {
+      // A worker started for one job: that one or nothing.
+      if (response.gone()) {
+        spdlog::info("event=job_gone job={} executor_job_id={}", options_.job_id,
+                     options_.executor_job_id);
+        return 0;
+      }
+      if (absl::Now() - started > options_.server_timeout) {
+        spdlog::error("event=job_not_leasable job={} for_s={}", options_.job_id,
+                      absl::ToDoubleSeconds(absl::Now() - started));
+        return 3;
+      }
+      absl::SleepFor(absl::Milliseconds(200));  // not recorded yet, or draining
       continue;
     }
     if (response.drain()) absl::SleepFor(absl::Seconds(1));  // server stopping: wait, retry

@@ -27,6 +27,11 @@ struct WorkerOptions {
   absl::Duration lease_wait = absl::Seconds(5);
   // Stable id; empty: host:pid:random.
   std::string worker_id;
+  // Lease only this job (a worker started for it by a cluster executor);
+  // exit when the server says it no longer waits for this worker.
+  std::string job_id;
+  // With job_id: the cluster job this worker runs in (SLURM_JOB_ID).
+  std::string executor_job_id;
 };
 
 class Worker {

@@ -1,5 +1,6 @@
 #include "server/core/job_manager.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <random>
@@ -13,6 +14,7 @@
 #include "proto_convert/scene_convert.h"
 #include "server/common/status_macros.h"
 #include "server/store/job_store.h"
+#include "solver/scene_estimate.h"
 #include "spdlog/spdlog.h"
 
 namespace laminate::server {
@@ -184,11 +186,19 @@ std::string JobManager::NewJobId() {
 }
 
 void JobManager::NotifyWork() {
+  std::function<void()> listener;
   {
     std::lock_guard<std::mutex> lock(mu_);
     work_hint_ = true;
+    listener = work_listener_;
   }
   cv_.notify_all();
+  if (listener) listener();
+}
+
+void JobManager::SetWorkListener(std::function<void()> listener) {
+  std::lock_guard<std::mutex> lock(mu_);
+  work_listener_ = std::move(listener);
 }
 
 void JobManager::SawWorker(const std::string& worker_id) {
@@ -236,6 +246,13 @@ absl::StatusOr<Job> JobManager::Submit(const v1::SubmitJobRequest& request) {
                             ? PrefixPaths(checked.status().message(), "scene.")
                             : std::string(checked.status().message()));
   }
+  // Routing by size (a cluster for the big ones): nodes x steps, the cost
+  // of the explicit loop.
+  std::string executor;
+  if (options_.route) {
+    absl::StatusOr<solver::SceneEstimate> estimate = solver::EstimateScene(*checked);
+    if (estimate.ok()) executor = options_.route(estimate->nodes * estimate->max_steps);
+  }
   NewJob job;
   job.id = NewJobId();
   job.request_id = request.request_id();
@@ -275,6 +292,9 @@ absl::StatusOr<Job> JobManager::Submit(const v1::SubmitJobRequest& request) {
       if (leader) job.follows = *leader;
     }
     RETURN_IF_ERROR(job_store::Insert(db, job));
+    if (!from && !executor.empty()) {
+      RETURN_IF_ERROR(job_store::Update(db, job.id, {{"executor", executor}}));
+    }
     if (from) {
       RETURN_IF_ERROR(job_store::CopyResult(db, *from, job.id));
       RETURN_IF_ERROR(job_store::Update(db, job.id,
@@ -535,7 +555,12 @@ absl::StatusOr<v1::LeaseJobResponse> JobManager::TryLease(const v1::LeaseJobRequ
   v1::LeaseJobResponse response;
   RETURN_IF_ERROR(store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
-    ASSIGN_OR_RETURN(std::optional<std::string> id, job_store::OldestQueued(db));
+    std::optional<std::string> id;
+    if (request.job_id().empty()) {
+      ASSIGN_OR_RETURN(id, executor_store::OldestQueuedExcept(db, options_.dedicated_executors));
+    } else {
+      ASSIGN_OR_RETURN(id, TargetedJob(db, request, &response));
+    }
     if (!id) return absl::OkStatus();
     ASSIGN_OR_RETURN(LeaseRow row, job_store::LoadLease(db, *id));
     ASSIGN_OR_RETURN(int64_t token, job_store::NextToken(db));
@@ -592,6 +617,19 @@ void JobManager::DispatchLoop() {
         ++it;
       }
     }
+    // Workers started for one job are answered at once: that job or none.
+    for (auto it = waiters_.begin(); answer.empty() && it != waiters_.end();) {
+      if (it->request.job_id().empty()) {
+        ++it;
+        continue;
+      }
+      LeaseWaiter w = std::move(*it);
+      it = waiters_.erase(it);
+      lock.unlock();
+      w.done(TryLease(w.request));
+      lock.lock();
+      it = waiters_.begin();
+    }
     if (!answer.empty()) {
       bool drain = draining_;
       lock.unlock();
@@ -612,8 +650,12 @@ void JobManager::DispatchLoop() {
     }
     if (work_hint_ && !waiters_.empty() && !draining_) {
       work_hint_ = false;
-      LeaseWaiter w = std::move(waiters_.front());
-      waiters_.pop_front();
+      auto untargeted = std::find_if(waiters_.begin(), waiters_.end(), [](const LeaseWaiter& w) {
+        return w.request.job_id().empty();
+      });
+      if (untargeted == waiters_.end()) continue;
+      LeaseWaiter w = std::move(*untargeted);
+      waiters_.erase(untargeted);
       lock.unlock();
       absl::StatusOr<v1::LeaseJobResponse> lease = TryLease(w.request);
       if (!lease.ok()) {

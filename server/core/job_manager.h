@@ -14,6 +14,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -26,6 +27,7 @@
 #include "laminate/v1/worker.pb.h"
 #include "server/common/histogram.h"
 #include "server/core/progress_hub.h"
+#include "server/store/executor_store.h"
 #include "server/store/store.h"
 
 namespace laminate::server {
@@ -48,6 +50,13 @@ struct JobManagerOptions {
   int64_t watcher_max_lag = 10000;
   // The solver version the scene hashes of this server include.
   std::string solver_version;
+  // Which executor a new job goes to, by its estimated size (nodes x
+  // steps): "" for the pool of local workers, else a cluster executor's
+  // name (recorded in the job's `executor` column). Unset: all local.
+  std::function<std::string(int64_t node_steps)> route;
+  // Executors whose jobs only workers started for them may lease
+  // (LeaseJobRequest.job_id); the local pool never takes them.
+  std::vector<std::string> dedicated_executors;
 };
 
 class JobManager;
@@ -136,6 +145,28 @@ class JobManager {
   absl::Status UploadSnapshot(const v1::UploadSnapshotRequest& request);
   absl::StatusOr<v1::CompleteJobResponse> Complete(const v1::CompleteJobRequest& request);
 
+  // --- Cluster executors (job_manager_executor.cc) ---
+  // QUEUED jobs routed to `executor` without a cluster job yet, oldest first.
+  absl::StatusOr<std::vector<std::string>> UnsubmittedJobs(const std::string& executor, int limit);
+  // QUEUED/RUNNING jobs routed to `executor` that have a cluster job.
+  absl::StatusOr<std::vector<ExecutorJobRow>> SubmittedJobs(const std::string& executor);
+  // One job's executor columns; NotFound when deleted.
+  absl::StatusOr<ExecutorJobRow> ExecutorJob(const std::string& id);
+  // Records cluster job `ref` for job `id`; false (nothing written) when the
+  // job no longer waits for one (cancelled, deleted, or given one already).
+  absl::StatusOr<bool> AssignExecutorJob(const std::string& id, const std::string& ref);
+  // Cluster job `ref` of job `id` ended (`ref` empty: it could not even be
+  // submitted); `worker_id` is the id its worker leases with; `reason` is
+  // the scheduler's account. At once, not at lease expiry: a job RUNNING
+  // under it goes back to the queue (its attempt was counted at the lease),
+  // CANCELLED when a cancel was asked, FAILED with `reason` when it was the
+  // last attempt; a job still waiting for it counts an attempt unless its
+  // lease had already lapsed. Nothing happens when the job has moved on.
+  absl::Status ExecutorJobEnded(const std::string& id, const std::string& ref,
+                                const std::string& worker_id, const std::string& reason);
+  // Called (outside locks) whenever new work may be queued.
+  void SetWorkListener(std::function<void()> listener);
+
   // --- Operations ---
   // Stop accepting jobs and giving leases (SIGTERM).
   void BeginDrain();
@@ -159,6 +190,10 @@ class JobManager {
     LeaseCallback done;
   };
   absl::StatusOr<v1::LeaseJobResponse> TryLease(const v1::LeaseJobRequest& request);
+  // The job a targeted request (job_id set) may lease now; none with
+  // response->gone set when it never will.
+  absl::StatusOr<std::optional<std::string>> TargetedJob(Db& db, const v1::LeaseJobRequest& request,
+                                                         v1::LeaseJobResponse* response);
   // Inside the transaction that ended `leader` (state final, or
   // STATE_UNSPECIFIED when it is deleted): its followers take its result
   // when it SUCCEEDED, else they are released to run themselves.
@@ -179,6 +214,7 @@ class JobManager {
   bool draining_ ABSL_GUARDED_BY(mu_) = false;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::map<std::string, absl::Time> workers_seen_ ABSL_GUARDED_BY(mu_);
+  std::function<void()> work_listener_ ABSL_GUARDED_BY(mu_);
   std::thread dispatcher_;
   std::atomic<bool> accepting_{true};
 

@@ -1,0 +1,179 @@
+// JobManager's side of cluster executors (Slurm): the jobs routed to one,
+// the cluster job recorded with each, the targeted leases of workers started
+// for one job, and what happens when a cluster job ends under a job.
+#include "absl/strings/str_cat.h"
+#include "server/common/status_macros.h"
+#include "server/core/job_manager.h"
+#include "server/store/executor_store.h"
+#include "server/store/job_store.h"
+#include "spdlog/spdlog.h"
+
+namespace laminate::server {
+namespace {
+
+using v1::Job;
+
+// As in job_manager.cc: an event appended in the transaction, published
+// after the commit.
+absl::Status EmitState(Txn& txn, ProgressHub* hub, const std::string& id, Job::State state,
+                       std::string message) {
+  v1::JobEvent e;
+  e.mutable_state_change()->set_state(state);
+  e.mutable_state_change()->set_message(std::move(message));
+  ASSIGN_OR_RETURN(v1::JobEvent stored, job_store::AppendEvent(txn.db(), id, std::move(e)));
+  txn.OnCommit([hub, stored = std::move(stored)] { hub->Publish(stored); });
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<std::optional<std::string>> JobManager::TargetedJob(
+    Db& db, const v1::LeaseJobRequest& request, v1::LeaseJobResponse* response) {
+  absl::StatusOr<ExecutorJobRow> row = executor_store::Load(db, request.job_id());
+  if (absl::IsNotFound(row.status())) {
+    response->set_gone(true);
+    return std::optional<std::string>();
+  }
+  RETURN_IF_ERROR(row.status());
+  if (row->state != Job::QUEUED) {
+    response->set_gone(true);
+    return std::optional<std::string>();
+  }
+  if (!request.executor_job_id().empty() && row->executor_job_id != request.executor_job_id()) {
+    // Empty: the executor has not recorded the cluster job yet (a fast
+    // start); ask again. Another one: this cluster job is stale.
+    if (!row->executor_job_id.empty()) response->set_gone(true);
+    return std::optional<std::string>();
+  }
+  return std::optional<std::string>(row->id);
+}
+
+absl::StatusOr<std::vector<std::string>> JobManager::UnsubmittedJobs(const std::string& executor,
+                                                                     int limit) {
+  std::vector<std::string> ids;
+  RETURN_IF_ERROR(store_->Read([&](Db& db) -> absl::Status {
+    ASSIGN_OR_RETURN(ids, executor_store::Unsubmitted(db, executor, limit));
+    return absl::OkStatus();
+  }));
+  return ids;
+}
+
+absl::StatusOr<std::vector<ExecutorJobRow>> JobManager::SubmittedJobs(const std::string& executor) {
+  std::vector<ExecutorJobRow> rows;
+  RETURN_IF_ERROR(store_->Read([&](Db& db) -> absl::Status {
+    ASSIGN_OR_RETURN(rows, executor_store::Submitted(db, executor));
+    return absl::OkStatus();
+  }));
+  return rows;
+}
+
+absl::StatusOr<ExecutorJobRow> JobManager::ExecutorJob(const std::string& id) {
+  ExecutorJobRow row;
+  RETURN_IF_ERROR(store_->Read([&](Db& db) -> absl::Status {
+    ASSIGN_OR_RETURN(row, executor_store::Load(db, id));
+    return absl::OkStatus();
+  }));
+  return row;
+}
+
+absl::StatusOr<bool> JobManager::AssignExecutorJob(const std::string& id, const std::string& ref) {
+  bool assigned = false;
+  RETURN_IF_ERROR(store_->Write([&](Txn& txn) -> absl::Status {
+    absl::StatusOr<ExecutorJobRow> row = executor_store::Load(txn.db(), id);
+    if (absl::IsNotFound(row.status())) return absl::OkStatus();
+    RETURN_IF_ERROR(row.status());
+    if (row->state != Job::QUEUED || !row->executor_job_id.empty()) return absl::OkStatus();
+    RETURN_IF_ERROR(job_store::Update(txn.db(), id, {{"executor_job_id", ref}}));
+    assigned = true;
+    return absl::OkStatus();
+  }));
+  return assigned;
+}
+
+absl::Status JobManager::ExecutorJobEnded(const std::string& id, const std::string& ref,
+                                          const std::string& worker_id,
+                                          const std::string& reason) {
+  bool requeued = false;
+  RETURN_IF_ERROR(store_->Write([&](Txn& txn) -> absl::Status {
+    Db& db = txn.db();
+    absl::StatusOr<ExecutorJobRow> found = executor_store::Load(db, id);
+    if (absl::IsNotFound(found.status())) return absl::OkStatus();
+    RETURN_IF_ERROR(found.status());
+    const ExecutorJobRow& row = *found;
+    if (row.executor_job_id != ref) return absl::OkStatus();  // moved on
+    const int64_t now = NowMicros();
+    const std::string limit = absl::StrCat(" of ", options_.max_attempts);
+    if (row.state == Job::RUNNING) {
+      // Only the lease of this cluster job's own worker is its to end.
+      if (row.lease_worker != worker_id) return absl::OkStatus();
+      spdlog::warn("event=executor_job_lost job={} executor_job_id={} attempt={} reason=\"{}\"", id,
+                   ref, row.attempts, reason);
+      if (row.cancel_requested) {
+        const std::string why = absl::StrCat("cancelled; ", reason);
+        RETURN_IF_ERROR(job_store::Update(db, id,
+                                          {{"state", static_cast<int64_t>(Job::CANCELLED)},
+                                           {"end_time_us", now},
+                                           {"lease_deadline_us", int64_t{0}},
+                                           {"error", why}}));
+        RETURN_IF_ERROR(EmitState(txn, &hub_, id, Job::CANCELLED, why));
+        return SettleFollowers(txn, id, Job::CANCELLED);
+      }
+      if (row.attempts >= options_.max_attempts) {
+        const std::string why = absl::StrCat("attempt ", row.attempts, limit, " lost: ", reason);
+        RETURN_IF_ERROR(job_store::Update(db, id,
+                                          {{"state", static_cast<int64_t>(Job::FAILED)},
+                                           {"failure_kind", static_cast<int64_t>(v1::INFRASTRUCTURE)},
+                                           {"end_time_us", now},
+                                           {"lease_deadline_us", int64_t{0}},
+                                           {"error", why}}));
+        RETURN_IF_ERROR(EmitState(txn, &hub_, id, Job::FAILED, why));
+        return SettleFollowers(txn, id, Job::FAILED);
+      }
+      RETURN_IF_ERROR(job_store::Update(db, id,
+                                        {{"state", static_cast<int64_t>(Job::QUEUED)},
+                                         {"lease_deadline_us", int64_t{0}},
+                                         {"fraction_done", 0.0},
+                                         {"simulated_time_s", 0.0},
+                                         {"executor_job_id", std::string()}}));
+      RETURN_IF_ERROR(EmitState(txn, &hub_, id, Job::QUEUED,
+                                absl::StrCat("attempt ", row.attempts, limit, " lost: ", reason,
+                                             "; queued again")));
+      requeued = true;
+      return absl::OkStatus();
+    }
+    if (row.state != Job::QUEUED) return absl::OkStatus();
+    // Waiting for this cluster job. Its lease lapsed already (counted then):
+    // just submit another. It never leased: the attempt counts now.
+    if (!ref.empty() && row.lease_worker == worker_id) {
+      RETURN_IF_ERROR(job_store::Update(db, id, {{"executor_job_id", std::string()}}));
+      requeued = true;
+      return absl::OkStatus();
+    }
+    const int attempt = row.attempts + 1;
+    spdlog::warn("event=executor_job_failed job={} executor_job_id={} attempt={} reason=\"{}\"", id,
+                 ref, attempt, reason);
+    if (attempt >= options_.max_attempts) {
+      const std::string why = absl::StrCat("attempt ", attempt, limit, " never ran: ", reason);
+      RETURN_IF_ERROR(job_store::Update(db, id,
+                                        {{"state", static_cast<int64_t>(Job::FAILED)},
+                                         {"attempts", static_cast<int64_t>(attempt)},
+                                         {"failure_kind", static_cast<int64_t>(v1::INFRASTRUCTURE)},
+                                         {"end_time_us", now},
+                                         {"error", why}}));
+      RETURN_IF_ERROR(EmitState(txn, &hub_, id, Job::FAILED, why));
+      return SettleFollowers(txn, id, Job::FAILED);
+    }
+    RETURN_IF_ERROR(job_store::Update(db, id,
+                                      {{"attempts", static_cast<int64_t>(attempt)},
+                                       {"executor_job_id", std::string()}}));
+    RETURN_IF_ERROR(EmitState(txn, &hub_, id, Job::QUEUED,
+                              absl::StrCat("attempt ", attempt, limit, " never ran: ", reason,
+                                           "; queued again")));
+    requeued = true;
+    return absl::OkStatus();
+  }));
+  if (requeued) NotifyWork();
+  return absl::OkStatus();
+}
+
+}  // namespace laminate::server

@@ -1,0 +1,29 @@
+// Runs an external program (sbatch, squeue, scancel, ...) without a shell:
+// argv as given, stdout and stderr captured, killed when it overruns its
+// time limit. Used by the cluster executors.
+#ifndef LAMINATE_SERVER_EXECUTOR_COMMAND_H_
+#define LAMINATE_SERVER_EXECUTOR_COMMAND_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+
+namespace laminate::server {
+
+struct CommandResult {
+  // Exit status; 128 + N when killed by signal N.
+  int exit_code = 0;
+  std::string out;
+  std::string err;
+};
+
+// Error (Unavailable) only when the program could not be started or ran
+// past `timeout`; a non-zero exit is a result.
+absl::StatusOr<CommandResult> RunCommand(const std::vector<std::string>& argv,
+                                         absl::Duration timeout);
+
+}  // namespace laminate::server
+
+#endif  // LAMINATE_SERVER_EXECUTOR_COMMAND_H_

@@ -163,6 +163,10 @@ void PrintJob(const v1::Job& job) {
   if (!job.request_id().empty()) absl::PrintF("request id:  %s\n", job.request_id());
   absl::PrintF("cached:      %s\n", job.cached() ? "yes" : "no");
   absl::PrintF("attempts:    %d\n", job.attempts());
+  if (!job.executor().empty()) {
+    absl::PrintF("executor:    %s %s\n", job.executor(),
+                 job.executor_job_id().empty() ? "(not submitted yet)" : job.executor_job_id());
+  }
   absl::PrintF("created:     %s\n", TimeText(job.create_time()));
   absl::PrintF("started:     %s\n", TimeText(job.start_time()));
   absl::PrintF("ended:       %s\n", TimeText(job.end_time()));

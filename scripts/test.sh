@@ -7,4 +7,5 @@ bash scripts/install-deps.sh
 jobs=$(nproc)
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j "$jobs"
+bash scripts/ci/slurm.sh ci-start && export LAMINATE_REQUIRE_SLURM=1 && trap 'bash scripts/ci/slurm.sh ci-stop' EXIT  # tests/slurm run against a real single-node Slurm
 ctest --test-dir build --output-on-failure -j "$jobs"

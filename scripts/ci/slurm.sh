@@ -8,7 +8,9 @@
 #   scripts/ci/slurm.sh check     # smoke tests (sbatch, srun, squeue/scancel, array, loopback TCP)
 #   scripts/ci/slurm.sh status    # sinfo/squeue and daemon PIDs
 #   scripts/ci/slurm.sh stop      # cancel jobs, stop the daemons this script started (by PID)
-#   scripts/ci/slurm.sh ensure    # start unless a controller already answers (what CI runs)
+#   scripts/ci/slurm.sh ensure    # start unless a controller already answers
+#   scripts/ci/slurm.sh ci-start  # install + ensure (scripts/test.sh, before ctest)
+#   scripts/ci/slurm.sh ci-stop   # stop, only if ci-start started it
 #
 # Environment:
 #   SLURM_CI_DIR   state/spool/log/pid directory      (default /tmp/slurm-ci; wiped by start)
@@ -200,12 +202,25 @@ cmd_start() {
   fi
 }
 
-# CI: a controller that answers with an idle node is used as it is; else start one.
+# A controller that answers with a usable node is used as it is; else start one.
 cmd_ensure() {
   if sinfo -h -o '%T' 2>/dev/null | grep -qE 'idle|mix|alloc'; then
     log "slurm already up: $(sinfo -h -o '%P %D %T' 2>/dev/null | head -1)"; return 0
   fi
   cmd_start
+  touch "$DIR/started-by-ci"
+}
+
+cmd_ci_start() {
+  cmd_install
+  cmd_ensure
+}
+
+cmd_ci_stop() {
+  if [ -e "$DIR/started-by-ci" ]; then
+    rm -f "$DIR/started-by-ci"
+    cmd_stop
+  fi
 }
 
 cmd_status() {
@@ -336,6 +351,11 @@ cmd_stop() {
   log "stopped (logs kept in $DIR/log)"
 }
 
+# The daemons run as root: go through sudo when started by another user.
+if [ "$(id -u)" != 0 ] && [ "${1:-}" != status ] && [ "${1:-}" != check ] && command -v sudo >/dev/null; then
+  exec sudo -E bash "$0" "$@"
+fi
+
 case "${1:-}" in
   install) cmd_install ;;
   start)   cmd_start ;;
@@ -344,5 +364,7 @@ case "${1:-}" in
   stop)    cmd_stop ;;
   restart) cmd_stop; cmd_start ;;
   ensure)  cmd_ensure ;;
-  *) echo "usage: $0 {install|start|check|status|stop|restart|ensure}" >&2; exit 2 ;;
+  ci-start) cmd_ci_start ;;
+  ci-stop) cmd_ci_stop ;;
+  *) echo "usage: $0 {install|start|check|status|stop|restart|ensure|ci-start|ci-stop}" >&2; exit 2 ;;
 esac

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -24,9 +25,12 @@ ServerProcess::~ServerProcess() {
 bool ServerProcess::Start() {
   int out[2];
   if (pipe(out) != 0) return false;
-  std::vector<std::string> args = {LAMINATE_SERVER_PATH, "--db", db_path_, "--grpc",
-                                   "127.0.0.1:0", "--http", "127.0.0.1:0", "--worker-path",
-                                   LAMINATE_WORKER_PATH};
+  std::vector<std::string> args = {LAMINATE_SERVER_PATH, "--db", db_path_, "--http",
+                                   "127.0.0.1:0", "--worker-path", LAMINATE_WORKER_PATH};
+  // A test that restarts on the same port names it.
+  if (std::find(extra_args_.begin(), extra_args_.end(), "--grpc") == extra_args_.end()) {
+    args.insert(args.end(), {"--grpc", "127.0.0.1:0"});
+  }
   args.insert(args.end(), extra_args_.begin(), extra_args_.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());

@@ -2,6 +2,9 @@
 // in a temporary directory) submits real laminate-worker batch jobs with
 // sbatch to the single-node cluster of scripts/ci/slurm.sh; the workers
 // lease their jobs back over gRPC on loopback.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -474,6 +477,43 @@ TEST_F(SlurmTest, HeldSlurmJobDoesNotBlockLocalJobs) {
   Job cancelled = Cancel(s, held.id());
   EXPECT_EQ(cancelled.state(), Job::CANCELLED);
   EXPECT_EQ(WaitSlurmState(ref, {"CANCELLED"}), "CANCELLED") << "the pending Slurm job was not scancelled";
+}
+
+// A free TCP port on loopback (for a server restarted on the same address).
+int FreePort() {
+  int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
+  socklen_t len = sizeof(addr);
+  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  close(fd);
+  return ntohs(addr.sin_port);
+}
+
+// A Slurm job pending while the server restarts keeps its place: the new
+// server reads it back from the store, and when it starts its worker leases
+// the job from the new server (same Slurm job, first attempt).
+TEST_F(SlurmTest, PendingSlurmJobSurvivesServerRestart) {
+  const std::string grpc = absl::StrCat("127.0.0.1:", FreePort());
+  Server* first = StartServer("restart", 0, true, {"--grpc", grpc, "--slurm-sbatch-arg=--hold"});
+  ASSERT_NE(first, nullptr);
+  Job job = WaitFor(
+      first, Submit(first, SmallScene(120, 20e-6)).id(),
+      [](const Job& j) { return !j.executor_job_id().empty(); }, "submitted to Slurm");
+  const std::string ref = job.executor_job_id();
+  EXPECT_EQ(SlurmState(ref), "PENDING");
+  EXPECT_EQ(first->process->Terminate(), 0);
+  Server* second = StartServer("restart", 0, true, {"--grpc", grpc});
+  ASSERT_NE(second, nullptr);
+  EXPECT_TRUE(absl::StrContains(Log(second->log), "recovered=1")) << Log(second->log);
+  Sh("scontrol release " + ref);
+  Job done = WaitFinal(second, job.id());
+  EXPECT_EQ(done.state(), Job::SUCCEEDED) << done.ShortDebugString();
+  EXPECT_EQ(done.executor_job_id(), ref);
+  EXPECT_EQ(done.attempts(), 1);
+  EXPECT_EQ(WaitSlurmState(ref, {"COMPLETED"}), "COMPLETED");
 }
 
 // sbatch options the cluster refuses stop the server at start, naming them.

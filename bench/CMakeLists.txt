@@ -21,7 +21,8 @@ endif()
 if(TARGET laminate-server AND TARGET laminate-worker)
   add_executable(slurm_bench slurm_bench.cc ${PROJECT_SOURCE_DIR}/tests/service/server_process.cc)
   target_include_directories(slurm_bench PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(slurm_bench PRIVATE laminate_grpc gRPC::grpc++ SQLite::SQLite3 Threads::Threads)
+  target_link_libraries(slurm_bench PRIVATE laminate_grpc gRPC::grpc++ SQLite::SQLite3 absl::time
+    absl::strings Threads::Threads)
   target_compile_definitions(slurm_bench PRIVATE
     LAMINATE_SERVER_PATH="$<TARGET_FILE:laminate-server>"
     LAMINATE_WORKER_PATH="$<TARGET_FILE:laminate-worker>")

@@ -19,11 +19,15 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/time/time.h"
 #include "laminate/v1/jobs.grpc.pb.h"
 #include "tests/service/server_process.h"
 #include "tests/service/test_scenes.h"
@@ -68,6 +72,8 @@ std::string Submit(v1::JobService::Stub& stub, double velocity) {
 }
 
 // Waits for every job to end; returns start - create in seconds per job.
+std::map<std::string, double> g_lease_s;  // job id -> start_time (unix s)
+
 std::vector<double> WaitAll(v1::JobService::Stub& stub, const std::vector<std::string>& ids,
                             double* makespan_s = nullptr) {
   std::vector<double> lat;
@@ -85,6 +91,7 @@ std::vector<double> WaitAll(v1::JobService::Stub& stub, const std::vector<std::s
       std::exit(1);
     }
     lat.push_back((Micros(job.start_time()) - Micros(job.create_time())) * 1e-6);
+    g_lease_s[id] = Micros(job.start_time()) * 1e-6;
     first_create = std::min(first_create, Micros(job.create_time()));
     last_end = std::max(last_end, Micros(job.end_time()));
   }
@@ -97,6 +104,49 @@ void Print(const char* what, const std::vector<double>& lat) {
               lat.size(), 1e3 * Percentile(lat, 0.5), 1e3 * Percentile(lat, 0.9),
               1e3 * *std::min_element(lat.begin(), lat.end()),
               1e3 * *std::max_element(lat.begin(), lat.end()));
+}
+
+// The time stamp that starts a log line ("2026-12-12T17:10:29.078462Z ...").
+bool LineTime(const std::string& line, double* unix_s) {
+  absl::Time t;
+  std::string err;
+  if (!absl::ParseTime("%Y-%m-%dT%H:%M:%E*SZ", line.substr(0, line.find(' ')), &t, &err)) {
+    return false;
+  }
+  *unix_s = absl::ToUnixMicros(t) * 1e-6;
+  return true;
+}
+
+// Where the time of a Slurm start goes, from the server's log (sbatch
+// returned: event=slurm_submitted) and each worker's output file (its first
+// line: the process runs) to the lease (the job's start_time).
+void Breakdown(const std::string& dir, const std::string& server_log,
+               const std::map<std::string, double>& lease_s) {
+  std::vector<double> slurm_start, worker_lease;
+  std::ifstream in(server_log);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!absl::StrContains(line, "event=slurm_submitted")) continue;
+    double submitted = 0, started = 0;
+    if (!LineTime(line, &submitted)) continue;
+    auto field = [&](const char* key) {
+      size_t at = line.find(key);
+      if (at == std::string::npos) return std::string();
+      at += std::strlen(key);
+      return line.substr(at, line.find(' ', at) - at);
+    };
+    const std::string job = field("job="), ref = field("slurm_job=");
+    std::ifstream out(absl::StrCat(dir, "/laminate-", ref, ".out"));
+    std::string first;
+    if (!std::getline(out, first) || !LineTime(first, &started)) continue;
+    auto lease = lease_s.find(job);
+    if (lease == lease_s.end()) continue;
+    slurm_start.push_back(started - submitted);
+    worker_lease.push_back(lease->second - started);
+  }
+  if (slurm_start.empty()) return;
+  Print("  of which sbatch -> worker runs", slurm_start);
+  Print("  of which worker runs -> lease", worker_lease);
 }
 
 struct Running {
@@ -151,11 +201,14 @@ int main(int argc, char** argv) {
       lat.push_back(WaitAll(*slurm.stub, {Submit(*slurm.stub, 50 + i)})[0]);
     }
     Print("slurm, one at a time", lat);
+    Breakdown(dir.path(), dir.path() + "/slurm.log", g_lease_s);
+    g_lease_s.clear();
     std::vector<std::string> ids;
     for (int i = 0; i < jobs; ++i) ids.push_back(Submit(*slurm.stub, 150 + i));
     double makespan = 0;
     lat = WaitAll(*slurm.stub, ids, &makespan);
     Print("slurm, all submitted at once", lat);
+    Breakdown(dir.path(), dir.path() + "/slurm.log", g_lease_s);
     std::printf("%-34s %.3f s for %d jobs (%.2f jobs/s)\n", "slurm burst makespan", makespan, jobs,
                 jobs / makespan);
     slurm.server->Terminate();

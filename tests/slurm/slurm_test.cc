@@ -401,7 +401,8 @@ TEST_F(SlurmTest, CancelOfRunningSlurmJobRunsScancel) {
 TEST_F(SlurmTest, WorkerScancelledMidRunIsRetriedAndSucceeds) {
   Server* s = StartServer("retry", 0, true, {"--max-attempts", "3"});
   ASSERT_NE(s, nullptr);
-  Job job = WaitRunning(s, Submit(s, LongScene(8e-3)).id());
+  // ~3 s of solver work on a loaded core: scancel lands well before the end.
+  Job job = WaitRunning(s, Submit(s, LongScene(0.02)).id());
   const std::string first = job.executor_job_id();
   ASSERT_FALSE(first.empty());
   Sh("scancel " + first);
@@ -507,6 +508,12 @@ TEST_F(SlurmTest, PendingSlurmJobSurvivesServerRestart) {
   EXPECT_EQ(first->process->Terminate(), 0);
   Server* second = StartServer("restart", 0, true, {"--grpc", grpc});
   ASSERT_NE(second, nullptr);
+  // The executor starts after the listeners (the log's second server_ready).
+  for (int i = 0; i < 200; ++i) {
+    const std::string log = Log(second->log);
+    if (log.find("event=server_ready", log.find("event=server_stopped")) != std::string::npos) break;
+    absl::SleepFor(absl::Milliseconds(50));
+  }
   EXPECT_TRUE(absl::StrContains(Log(second->log), "recovered=1")) << Log(second->log);
   Sh("scontrol release " + ref);
   Job done = WaitFinal(second, job.id());

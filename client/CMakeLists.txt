@@ -1,10 +1,15 @@
 # laminate_client: a typed JobService client for tools; laminatectl: its CLI.
 find_package(CLI11 CONFIG REQUIRED)
 
+# The channel (plaintext or TLS) and token of laminatectl and laminate-worker.
+add_library(laminate_channel STATIC channel.cc)
+target_include_directories(laminate_channel PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(laminate_channel PUBLIC gRPC::grpc++ absl::status absl::statusor absl::strings)
+
 add_library(laminate_client STATIC job_client.cc)
 target_include_directories(laminate_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(laminate_client
-  PUBLIC laminate_grpc absl::status absl::statusor absl::strings absl::time
+  PUBLIC laminate_grpc laminate_channel absl::status absl::statusor absl::strings absl::time
          absl::function_ref)
 
 add_executable(laminatectl laminatectl.cc)

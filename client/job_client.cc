@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "client/channel.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
@@ -43,6 +44,14 @@ absl::Status FromGrpcStatus(const grpc::Status& status) {
 }
 
 std::unique_ptr<JobClient> JobClient::Connect(const ClientOptions& options) {
+  ClientOptions plain = options;
+  plain.tls_ca_file.clear();
+  plain.tls_cert_file.clear();
+  plain.tls_key_file.clear();
+  return *Open(plain);
+}
+
+absl::StatusOr<std::unique_ptr<JobClient>> JobClient::Open(const ClientOptions& options) {
   grpc::ChannelArguments args;
   // Find a dead server under an idle watch: ping every 5 min 10 s (above the
   // gRPC server's default minimum ping interval, so it is never refused).
@@ -50,9 +59,15 @@ std::unique_ptr<JobClient> JobClient::Connect(const ClientOptions& options) {
   args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 20'000);
   args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
   args.SetMaxReceiveMessageSize(64 << 20);
-  auto channel = grpc::CreateCustomChannel(
-      options.server, grpc::InsecureChannelCredentials(), args);
-  return std::make_unique<JobClient>(std::move(channel), options);
+  ChannelOptions channel_options;
+  channel_options.server = options.server;
+  channel_options.tls_ca_file = options.tls_ca_file;
+  channel_options.tls_cert_file = options.tls_cert_file;
+  channel_options.tls_key_file = options.tls_key_file;
+  channel_options.tls_server_name = options.tls_server_name;
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = MakeChannel(channel_options, args);
+  if (!channel.ok()) return channel.status();
+  return std::make_unique<JobClient>(std::move(*channel), options);
 }
 
 JobClient::JobClient(std::shared_ptr<grpc::Channel> channel,

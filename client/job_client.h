@@ -26,6 +26,9 @@ struct ClientOptions {
   absl::Duration rpc_timeout = absl::Seconds(30);
   // Sent as the `authorization` metadata when not empty ("Bearer ...").
   std::string authorization;
+  // TLS (see client/channel.h): the server's CA (empty: plaintext), a
+  // client certificate and key, a name to check the certificate against.
+  std::string tls_ca_file, tls_cert_file, tls_key_file, tls_server_name;
   // Attempts of a call that failed with UNAVAILABLE (1 = no retry). Submit is
   // retried only when it carries a request id (so a retry is idempotent).
   int attempts = 3;
@@ -60,6 +63,9 @@ class JobClient {
   // An insecure channel to options.server (a token-bearing channel comes
   // with authentication).
   static std::unique_ptr<JobClient> Connect(const ClientOptions& options);
+  // Plaintext or TLS as the options say; InvalidArgument when a TLS file
+  // cannot be read.
+  static absl::StatusOr<std::unique_ptr<JobClient>> Open(const ClientOptions& options);
   JobClient(std::shared_ptr<grpc::Channel> channel, ClientOptions options);
 
   absl::StatusOr<v1::Job> Submit(const v1::SubmitJobRequest& request);

@@ -23,6 +23,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
 #include "client/exit_codes.h"
+#include "client/channel.h"
 #include "client/job_client.h"
 #include "google/protobuf/util/json_util.h"
 #include "google/protobuf/util/time_util.h"
@@ -42,11 +43,14 @@ constexpr char kExitCodesHelp[] = R"(Exit codes:
   4  server unavailable (cannot connect, or deadline exceeded)
   5  the job ended CANCELLED
   6  any other error
-Environment: LAMINATE_SERVER (HOST:PORT) sets the default of --server.)";
+Environment: LAMINATE_SERVER (HOST:PORT) sets the default of --server,
+LAMINATE_TOKEN the bearer token (--token), LAMINATE_TLS_CA the CA (--tls-ca).)";
 
 struct Flags {
   std::string server = "127.0.0.1:50051";
   bool json = false;
+  std::string token;
+  std::string tls_ca, tls_cert, tls_key, tls_server_name;
 };
 
 std::string ToJson(const google::protobuf::Message& message, bool pretty) {
@@ -268,6 +272,8 @@ struct SubmitArgs {
   std::string request_id;
   bool force = false;
   bool watch = false;
+  int priority = 0;
+  std::string study_id;
 };
 
 int RunSubmit(JobClient& client, const Flags& flags, const SubmitArgs& args) {
@@ -281,6 +287,8 @@ int RunSubmit(JobClient& client, const Flags& flags, const SubmitArgs& args) {
   }
   request.set_velocity_m_s(args.velocity_m_s);
   request.set_force(args.force);
+  request.set_priority(args.priority);
+  request.set_study_id(args.study_id);
   request.set_request_id(args.request_id.empty() ? RandomRequestId()
                                                  : args.request_id);
   absl::StatusOr<v1::Job> job = client.Submit(request);
@@ -500,6 +508,17 @@ int Main(int argc, char** argv) {
   app.add_option("--server", flags.server, "HOST:PORT of laminate-server")
       ->envname("LAMINATE_SERVER")
       ->capture_default_str();
+  app.add_option("--token", flags.token,
+                 "bearer token for a server with --auth (prefer LAMINATE_TOKEN: argv is "
+                 "visible in ps)")
+      ->envname("LAMINATE_TOKEN");
+  app.add_option("--tls-ca", flags.tls_ca, "CA of the server's TLS certificate (PEM); "
+                 "without it the connection is plaintext")
+      ->envname("LAMINATE_TLS_CA");
+  app.add_option("--tls-cert", flags.tls_cert, "client certificate (PEM), when the server asks");
+  app.add_option("--tls-key", flags.tls_key, "client private key (PEM)");
+  app.add_option("--tls-server-name", flags.tls_server_name,
+                 "name to check the server certificate against");
   app.add_flag("--json", flags.json,
                "Machine-readable output: the reply messages in the Protobuf "
                "JSON mapping (watch: one event per line)");
@@ -517,6 +536,11 @@ int Main(int argc, char** argv) {
   submit->add_option("--request-id", submit_args.request_id,
                      "Idempotency key: a retry with the same id returns the "
                      "same job (default: a random one)");
+  submit->add_option("--priority", submit_args.priority,
+                     "Order among your own queued jobs, higher first (-1000..1000)")
+      ->check(CLI::Range(-1000, 1000));
+  submit->add_option("--study", submit_args.study_id,
+                     "Study id: your studies share your turn fairly");
   submit->add_flag("--force", submit_args.force,
                    "Run even if an identical scene has a stored result");
   submit->add_flag("--watch", submit_args.watch,
@@ -580,7 +604,14 @@ int Main(int argc, char** argv) {
 
   ClientOptions options;
   options.server = flags.server;
-  std::unique_ptr<JobClient> client = JobClient::Connect(options);
+  options.authorization = BearerAuthorization(flags.token);
+  options.tls_ca_file = flags.tls_ca;
+  options.tls_cert_file = flags.tls_cert;
+  options.tls_key_file = flags.tls_key;
+  options.tls_server_name = flags.tls_server_name;
+  absl::StatusOr<std::unique_ptr<JobClient>> opened = JobClient::Open(options);
+  if (!opened.ok()) return UsageError(std::string(opened.status().message()));
+  std::unique_ptr<JobClient> client = std::move(*opened);
   if (submit->parsed()) return RunSubmit(*client, flags, submit_args);
   if (watch->parsed()) return RunWatch(*client, flags, id, after);
   if (get->parsed()) return RunGet(*client, flags, id);

@@ -16,6 +16,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # frontends: HTTP/REST, command lines, logs
   libcpp-httplib-dev libcli11-dev libspdlog-dev libfmt-dev
+  # HTTPS, and the test certificates of tests/security
+  libssl-dev openssl
   # the smoke scripts parse JSON and talk HTTP
   curl jq python3
 )

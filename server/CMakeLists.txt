@@ -7,21 +7,31 @@ add_library(laminate_server_store STATIC
   store/sqlite.cc
   store/schema.cc
   store/store.cc
-  store/job_store.cc)
+  store/job_store.cc
+  store/fair_queue.cc)
 target_include_directories(laminate_server_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(laminate_server_store
   PUBLIC laminate_proto SQLite::SQLite3 absl::status absl::statusor absl::strings
          absl::str_format Threads::Threads)
 
+# Tokens (salted hashes in the store) and the caller's principal.
+add_library(laminate_server_auth STATIC
+  auth/token_store.cc
+  auth/authenticator.cc)
+target_include_directories(laminate_server_auth PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(laminate_server_auth PUBLIC laminate_server_store laminate_convert)
+
 add_library(laminate_server_core STATIC
   core/progress_hub.cc
   core/job_manager.cc
+  core/rate_limiter.cc
   executor/local_process_executor.cc)
 target_include_directories(laminate_server_core PUBLIC ${PROJECT_SOURCE_DIR})
 # laminate_convert validates and hashes scenes at submission (it calls the
 # solver's cheap EstimateScene; no solver run happens in the server).
 target_link_libraries(laminate_server_core
-  PUBLIC laminate_server_store laminate_grpc laminate_convert absl::time absl::synchronization
+  PUBLIC laminate_server_store laminate_server_auth laminate_grpc laminate_convert absl::time
+         absl::synchronization
   PRIVATE spdlog::spdlog)
 
 add_library(laminate_server_grpc STATIC
@@ -35,7 +45,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/rest/CMakeLists.txt)
   add_subdirectory(rest)
 endif()
 
-add_executable(laminate-server main.cc)
+add_executable(laminate-server main.cc token_command.cc)
 target_link_libraries(laminate-server PRIVATE laminate_server_grpc gRPC::grpc++_reflection
   spdlog::spdlog)
 if(TARGET laminate_rest AND LAMINATE_SERVER_WITH_REST)

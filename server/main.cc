@@ -4,13 +4,20 @@
 // laminate-worker processes (never in this process).
 //
 //   laminate-server --db ./laminate.db --grpc 127.0.0.1:50051 --http 127.0.0.1:8080 --workers N
+//   laminate-server --db ./laminate.db token create --user alice [--admin|--worker]
+//
+// Open mode (no tokens) is the default and is only allowed on loopback; a
+// shared server runs with --auth and --tls-cert/--tls-key.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -20,14 +27,18 @@
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "server/auth/authenticator.h"
+#include "server/auth/token_store.h"
 #include "server/common/thread_pool.h"
 #include "server/core/job_manager.h"
 #include "server/executor/local_process_executor.h"
 #include "server/grpc/job_service.h"
 #include "server/grpc/worker_service.h"
 #include "server/store/store.h"
+#include "server/token_command.h"
 #include "solver/scene_estimate.h"
 #include "spdlog/sinks/stdout_sinks.h"
 #include "spdlog/spdlog.h"
@@ -57,7 +68,38 @@ struct Flags {
   int64_t watch_max_lag = 10000;
   bool db_sync_normal = false;
   std::string log_level = "info";
+  // A shared server: tokens, TLS, limits.
+  bool auth = false;
+  std::string tls_cert, tls_key, tls_client_ca;
+  bool insecure_bind_anywhere = false;
+  int64_t max_request_bytes = int64_t{16} << 20;
+  laminate::solver::SceneLimits scene_limits;
+  int64_t max_queued_per_user = 10000;
+  int max_running_per_user = 0;
+  int64_t max_study_jobs = 10000;
+  double submit_rate = 50;
+  double submit_burst = 1000;
+  std::string cache_scope = "global";
 };
+
+// The user the local workers' token is made for (one at a time: a new
+// server revokes the token of the one before).
+constexpr char kLocalWorkerUser[] = "local-workers";
+
+bool IsLoopbackHost(const std::string& host) {
+  return host == "localhost" || host == "::1" || absl::StartsWith(host, "127.");
+}
+
+bool ReadFile(const std::string& path, std::string* out) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return false;
+  char buffer[4096];
+  size_t n;
+  out->clear();
+  while ((n = std::fread(buffer, 1, sizeof(buffer), f)) > 0) out->append(buffer, n);
+  std::fclose(f);
+  return true;
+}
 
 // "HOST:PORT" -> (host, port); accepts [v6]:port.
 bool SplitHostPort(const std::string& addr, std::string* host, int* port) {
@@ -87,6 +129,51 @@ std::string DefaultWorkerPath() {
 }
 
 int Serve(const Flags& flags, sigset_t signals) {
+  const bool tls = !flags.tls_cert.empty() || !flags.tls_key.empty();
+  if (tls && (flags.tls_cert.empty() || flags.tls_key.empty())) {
+    spdlog::critical("event=bad_flag error=\"--tls-cert and --tls-key go together\"");
+    return 1;
+  }
+  if (!flags.tls_client_ca.empty() && !tls) {
+    spdlog::critical("event=bad_flag error=\"--tls-client-ca needs --tls-cert and --tls-key\"");
+    return 1;
+  }
+  // Open mode or plaintext is for one user on this machine: refuse anything
+  // reachable from the network unless told otherwise.
+  for (const auto& [flag, address] : {std::pair<std::string, std::string>{"--grpc", flags.grpc},
+                                      {"--http", flags.http}}) {
+    std::string host;
+    int port = 0;
+    if (!SplitHostPort(address, &host, &port)) {
+      spdlog::critical("event=bad_flag flag={} value={}", flag, address);
+      return 1;
+    }
+    if (!IsLoopbackHost(host) && (!flags.auth || !tls) && !flags.insecure_bind_anywhere) {
+      const std::string why = absl::StrCat(
+          "refusing to listen on ", address, " (", flag, ", not a loopback address) ",
+          !flags.auth && !tls ? "without --auth and without TLS"
+          : !flags.auth       ? "without --auth"
+                              : "without TLS (--tls-cert, --tls-key)",
+          ": anyone who can reach it could ",
+          !flags.auth ? "submit, read, cancel and delete every job" : "read tokens off the wire",
+          ". Add them, bind 127.0.0.1, or pass --insecure-bind-anywhere to accept the risk.");
+      spdlog::critical("event=insecure_bind_refused error=\"{}\"", why);
+      std::fprintf(stderr, "laminate-server: %s\n", why.c_str());
+      return 1;
+    }
+  }
+  std::string tls_cert_pem, tls_key_pem, tls_client_ca_pem;
+  if (tls) {
+    for (const auto& [path, out] : {std::pair<const std::string*, std::string*>{&flags.tls_cert, &tls_cert_pem},
+                                    {&flags.tls_key, &tls_key_pem},
+                                    {&flags.tls_client_ca, &tls_client_ca_pem}}) {
+      if (path->empty()) continue;
+      if (!ReadFile(*path, out)) {
+        spdlog::critical("event=tls_file_unreadable path={} error=\"{}\"", *path, std::strerror(errno));
+        return 1;
+      }
+    }
+  }
   // One server per database file: a second one would be a second writer.
   const std::string lock_path = flags.db + ".lock";
   int lock_fd = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -113,25 +200,51 @@ int Serve(const Flags& flags, sigset_t signals) {
   job_options.watcher_buffer = static_cast<size_t>(std::max(1, flags.watch_buffer));
   job_options.watcher_max_lag = flags.watch_max_lag;
   job_options.solver_version = laminate::solver::SolverVersion();
+  job_options.scene_limits = flags.scene_limits;
+  job_options.max_queued_per_user = flags.max_queued_per_user;
+  job_options.max_running_per_user = flags.max_running_per_user;
+  job_options.max_study_jobs = flags.max_study_jobs;
+  job_options.submit_rate_per_s = flags.submit_rate;
+  job_options.submit_burst = flags.submit_burst;
+  job_options.share_cache_across_users = flags.cache_scope != "user";
   laminate::server::JobManager manager(store->get(), job_options);
   manager.Start();
 
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   laminate::server::ThreadPool pool(static_cast<int>(std::max(4u, 2 * cores)));
-  laminate::server::JobServiceImpl job_service(&manager, &pool);
-  laminate::server::WorkerServiceImpl worker_service(&manager, &pool);
+  laminate::server::Authenticator authenticator(store->get(), flags.auth);
+  laminate::server::JobServiceImpl job_service(&manager, &pool, &authenticator);
+  laminate::server::WorkerServiceImpl worker_service(&manager, &pool, &authenticator);
+  const int workers = flags.workers < 0 ? static_cast<int>(cores) : flags.workers;
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int grpc_port = 0;
-  builder.AddListeningPort(flags.grpc, grpc::InsecureServerCredentials(), &grpc_port);
+  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
+  if (tls) {
+    grpc::SslServerCredentialsOptions ssl(
+        tls_client_ca_pem.empty() ? GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE
+                                  : GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY);
+    ssl.pem_root_certs = tls_client_ca_pem;
+    ssl.pem_key_cert_pairs.push_back({tls_key_pem, tls_cert_pem});
+    credentials = grpc::SslServerCredentials(ssl);
+  }
+  builder.AddListeningPort(flags.grpc, credentials, &grpc_port);
+  // With TLS, the local workers reach us on a loopback-only plaintext port
+  // of their own (they hold no client certificate; a token is still needed
+  // when --auth is on).
+  int local_worker_port = 0;
+  if (tls && workers > 0) {
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &local_worker_port);
+  }
   builder.RegisterService(&job_service);
   builder.RegisterService(&worker_service);
-  builder.SetMaxReceiveMessageSize(64 << 20);
+  builder.SetMaxReceiveMessageSize(static_cast<int>(
+      std::min<int64_t>(flags.max_request_bytes, std::numeric_limits<int>::max())));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (!server || grpc_port == 0) {
-    spdlog::critical("event=grpc_bind_failed address={}", flags.grpc);
+  if (!server || grpc_port == 0 || (tls && workers > 0 && local_worker_port == 0)) {
+    spdlog::critical("event=grpc_bind_failed address={} tls={}", flags.grpc, tls);
     return 1;
   }
   std::string grpc_host;
@@ -160,6 +273,12 @@ int Serve(const Flags& flags, sigset_t signals) {
   rest_options.host = http_host;
   rest_options.port = http_port;
   rest_options.metrics_text = metrics;
+  rest_options.max_body_bytes = static_cast<size_t>(flags.max_request_bytes);
+  if (tls) {
+    rest_options.tls_cert_file = flags.tls_cert;
+    rest_options.tls_key_file = flags.tls_key;
+    rest_options.tls_client_ca_file = flags.tls_client_ca;
+  }
   auto gateway =
       laminate::server::RestGateway::Start(server->InProcessChannel(grpc::ChannelArguments()),
                                            rest_options);
@@ -189,27 +308,49 @@ int Serve(const Flags& flags, sigset_t signals) {
 #endif
   std::fflush(stdout);
 
-  const int workers = flags.workers < 0 ? static_cast<int>(cores) : flags.workers;
+  std::string local_worker_token_id;
   if (workers > 0) {
     laminate::server::LocalProcessExecutorOptions exec_options;
     exec_options.worker_path = flags.worker_path.empty() ? DefaultWorkerPath() : flags.worker_path;
     exec_options.workers = workers;
     exec_options.threads_per_worker = flags.worker_threads;
     exec_options.extra_args = flags.worker_args;
+    if (flags.auth) {
+      // A worker token for our own workers, through their environment.
+      absl::Status s = (*store)->Write([&](laminate::server::Txn& txn) -> absl::Status {
+        absl::StatusOr<int64_t> old =
+            laminate::server::token_store::RevokeUser(txn.db(), kLocalWorkerUser);
+        if (!old.ok()) return old.status();
+        absl::StatusOr<laminate::server::NewToken> t = laminate::server::token_store::Create(
+            txn.db(), kLocalWorkerUser, laminate::server::Role::kWorker);
+        if (!t.ok()) return t.status();
+        local_worker_token_id = t->info.id;
+        exec_options.extra_env.push_back(absl::StrCat("LAMINATE_TOKEN=", t->token));
+        return absl::OkStatus();
+      });
+      if (!s.ok()) {
+        spdlog::critical("event=local_worker_token_failed error=\"{}\"", s.ToString());
+        return 1;
+      }
+    }
     executor = std::make_unique<laminate::server::LocalProcessExecutor>(exec_options);
     // Local workers reach us on loopback whatever interface we listen on.
     std::string local = (grpc_host == "0.0.0.0" || grpc_host == "::" || grpc_host.empty())
                             ? "127.0.0.1"
                             : grpc_host;
     if (local.find(':') != std::string::npos) local = absl::StrCat("[", local, "]");
-    absl::Status s = executor->Start(absl::StrCat(local, ":", grpc_port));
+    if (tls) local = "127.0.0.1";
+    absl::Status s =
+        executor->Start(absl::StrCat(local, ":", tls ? local_worker_port : grpc_port));
     if (!s.ok()) {
       spdlog::critical("event=executor_start_failed error=\"{}\"", s.ToString());
       return 1;
     }
   }
-  spdlog::info("event=server_ready grpc_port={} workers={} lease_s={} db={}", grpc_port, workers,
-               flags.lease_seconds, flags.db);
+  spdlog::info("event=server_ready grpc_port={} workers={} lease_s={} db={} auth={} tls={} "
+               "client_certs={}",
+               grpc_port, workers, flags.lease_seconds, flags.db, flags.auth ? "tokens" : "open",
+               tls, !flags.tls_client_ca.empty());
 
   int sig = 0;
   sigwait(&signals, &sig);
@@ -233,6 +374,11 @@ int Serve(const Flags& flags, sigset_t signals) {
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   spdlog::info("event=drain_grpc_stopped");
   manager.Stop();
+  if (!local_worker_token_id.empty()) {
+    (void)(*store)->Write([&](laminate::server::Txn& txn) {
+      return laminate::server::token_store::RevokeId(txn.db(), local_worker_token_id);
+    });
+  }
   (*store)->Close();
   spdlog::info("event=server_stopped");
   return 0;
@@ -242,6 +388,7 @@ int Serve(const Flags& flags, sigset_t signals) {
 
 int main(int argc, char** argv) {
   CLI::App app{"laminate-server: queues, runs and stores laminate simulation jobs"};
+  app.fallthrough();  // --db also after `token create`
   Flags flags;
   app.add_option("--db", flags.db, "SQLite database file (created when missing)")
       ->capture_default_str();
@@ -274,7 +421,79 @@ int main(int argc, char** argv) {
                "PRAGMA synchronous=NORMAL (survives a crash, not a power loss)");
   app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
+
+  // A shared server.
+  app.add_flag("--auth", flags.auth,
+               "require a bearer token on every call (default: open mode, one user on "
+               "loopback); tokens come from 'laminate-server token create'");
+  app.add_option("--tls-cert", flags.tls_cert, "TLS certificate chain (PEM) for gRPC and HTTPS");
+  app.add_option("--tls-key", flags.tls_key, "TLS private key (PEM)");
+  app.add_option("--tls-client-ca", flags.tls_client_ca,
+                 "require client certificates signed by this CA (PEM)");
+  app.add_flag("--insecure-bind-anywhere", flags.insecure_bind_anywhere,
+               "allow a non-loopback --grpc/--http without --auth and TLS");
+  app.add_option("--max-request-bytes", flags.max_request_bytes,
+                 "largest gRPC message / HTTP body accepted")
+      ->capture_default_str()
+      ->check(CLI::Range(int64_t{1024}, int64_t{1} << 30));
+  app.add_option("--max-nodes", flags.scene_limits.max_nodes, "largest scene, in nodes")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-steps", flags.scene_limits.max_steps, "longest run, in time steps")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-snapshots", flags.scene_limits.max_snapshots,
+                 "most snapshot_times_s in a scene")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-series-rows", flags.scene_limits.max_series_rows,
+                 "most time-series rows a scene may ask for")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-queued-per-user", flags.max_queued_per_user,
+                 "QUEUED jobs per user (0: no limit)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-running-per-user", flags.max_running_per_user,
+                 "RUNNING jobs per user at once (0: no limit)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-study-jobs", flags.max_study_jobs, "jobs per study (0: no limit)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--submit-rate", flags.submit_rate,
+                 "sustained submissions per second per user (0: no limit)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--submit-burst", flags.submit_burst, "submissions per user at once")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--cache-scope", flags.cache_scope,
+                 "global: a stored result of an identical scene serves every user; user: only "
+                 "the submitter's own")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"global", "user"}));
+
+  laminate::server::TokenCommand token_command;
+  CLI::App* token = app.add_subcommand("token", "create, revoke and list API tokens in --db");
+  token->require_subcommand(1);
+  CLI::App* token_create = token->add_subcommand("create", "create a token (printed once)");
+  token_create->add_option("--user", token_command.user, "the user it acts for")->required();
+  token_create->add_flag("--admin", token_command.admin, "may see and manage every job");
+  token_create->add_flag("--worker", token_command.worker,
+                         "a worker token (WorkerService only)");
+  CLI::App* token_revoke = token->add_subcommand("revoke", "revoke a token, or all of a user's");
+  token_revoke->add_option("id", token_command.token_id, "token id (from 'token list')");
+  token_revoke->add_option("--user", token_command.user, "every token of this user");
+  CLI::App* token_list = token->add_subcommand("list", "list tokens (ids, never the tokens)");
   CLI11_PARSE(app, argc, argv);
+  if (token->parsed()) {
+    token_command.action = token_create->parsed()   ? laminate::server::TokenCommand::Action::kCreate
+                           : token_revoke->parsed() ? laminate::server::TokenCommand::Action::kRevoke
+                                                    : laminate::server::TokenCommand::Action::kList;
+    (void)token_list;
+    return laminate::server::RunTokenCommand(flags.db, token_command);
+  }
 
   auto logger = spdlog::stderr_logger_mt("server");
   spdlog::set_default_logger(logger);

@@ -1,4 +1,5 @@
-// laminate-worker --server HOST:PORT [--once] [--threads N]
+// laminate-worker --server HOST:PORT [--once] [--threads N] [--tls-ca CA.pem]
+// (worker token in LAMINATE_TOKEN for a server with --auth)
 // Leases jobs from a laminate-server, runs the solver, reports the results.
 #include <CLI/CLI.hpp>
 
@@ -23,6 +24,16 @@ int main(int argc, char** argv) {
   app.add_option("--lease-wait-seconds", lease_wait_s, "long-poll length when asking for a job")
       ->capture_default_str();
   app.add_option("--id", options.worker_id, "worker id (default host:pid:random)");
+  app.add_option("--token", options.token,
+                 "worker token for a server with --auth (prefer the environment: argv is "
+                 "visible in ps)")
+      ->envname("LAMINATE_TOKEN");
+  app.add_option("--tls-ca", options.tls_ca_file, "CA of the server's TLS certificate (PEM)")
+      ->envname("LAMINATE_TLS_CA");
+  app.add_option("--tls-cert", options.tls_cert_file, "client certificate (PEM)");
+  app.add_option("--tls-key", options.tls_key_file, "client private key (PEM)");
+  app.add_option("--tls-server-name", options.tls_server_name,
+                 "name to check the server certificate against");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   options.server_timeout = absl::Seconds(server_timeout_s);

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -14,6 +15,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "client/channel.h"
 #include "proto_convert/result_convert.h"
 #include "proto_convert/scene_convert.h"
 #include "solver/simulation.h"
@@ -78,8 +80,19 @@ Worker::Worker(WorkerOptions options) : options_(std::move(options)) {
   args.SetMaxReceiveMessageSize(64 << 20);
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 200);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 2000);
-  stub_ = v1::WorkerService::NewStub(
-      grpc::CreateCustomChannel(options_.server, grpc::InsecureChannelCredentials(), args));
+  client::ChannelOptions channel;
+  channel.server = options_.server;
+  channel.tls_ca_file = options_.tls_ca_file;
+  channel.tls_cert_file = options_.tls_cert_file;
+  channel.tls_key_file = options_.tls_key_file;
+  channel.tls_server_name = options_.tls_server_name;
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> made = client::MakeChannel(channel, args);
+  if (!made.ok()) {
+    spdlog::critical("event=bad_flag error=\"{}\"", std::string(made.status().message()));
+    std::exit(2);
+  }
+  stub_ = v1::WorkerService::NewStub(*made);
+  authorization_ = client::BearerAuthorization(options_.token);
 }
 
 int Worker::Run() {
@@ -94,6 +107,7 @@ int Worker::Run() {
     request.set_wait_ms(static_cast<int32_t>(absl::ToInt64Milliseconds(options_.lease_wait)));
     v1::LeaseJobResponse response;
     grpc::ClientContext ctx;
+    Prepare(&ctx);
     ctx.set_deadline(absl::ToChronoTime(absl::Now() + options_.lease_wait + absl::Seconds(5)));
     grpc::Status s = stub_->LeaseJob(&ctx, request, &response);
     if (!s.ok()) {
@@ -130,6 +144,7 @@ void Worker::RunJob(const v1::Lease& lease) {
     absl::Duration backoff = absl::Milliseconds(50);
     while (true) {
       grpc::ClientContext ctx;
+      Prepare(&ctx);
       ctx.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(30)));
       grpc::Status s = rpc(&ctx);
       if (s.ok()) {
@@ -179,6 +194,7 @@ void Worker::RunJob(const v1::Lease& lease) {
       lock.unlock();
       v1::HeartbeatResponse response;
       grpc::ClientContext ctx;
+      Prepare(&ctx);
       ctx.set_deadline(absl::ToChronoTime(absl::Now() + std::max(lease_len / 3, absl::Seconds(1))));
       grpc::Status s = stub_->Heartbeat(&ctx, request, &response);
       lock.lock();

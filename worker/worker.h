@@ -9,6 +9,8 @@
 #include <memory>
 #include <string>
 
+#include <grpcpp/client_context.h>
+
 #include "absl/time/time.h"
 #include "laminate/v1/worker.grpc.pb.h"
 
@@ -27,6 +29,11 @@ struct WorkerOptions {
   absl::Duration lease_wait = absl::Seconds(5);
   // Stable id; empty: host:pid:random.
   std::string worker_id;
+  // Worker token (role worker) for a server with --auth; empty: none.
+  std::string token;
+  // TLS: the CA of the server's certificate (empty: plaintext), a client
+  // certificate and key, and a name to check the certificate against.
+  std::string tls_ca_file, tls_cert_file, tls_key_file, tls_server_name;
 };
 
 class Worker {
@@ -42,6 +49,10 @@ class Worker {
 
   WorkerOptions options_;
   std::unique_ptr<v1::WorkerService::Stub> stub_;
+  std::string authorization_;  // "Bearer <token>" or empty
+  void Prepare(grpc::ClientContext* ctx) const {
+    if (!authorization_.empty()) ctx->AddMetadata("authorization", authorization_);
+  }
   void Touch() { last_contact_ms_ = absl::ToUnixMillis(absl::Now()); }
   absl::Duration SinceContact() const {
     return absl::Now() - absl::FromUnixMillis(last_contact_ms_.load());

@@ -12,6 +12,8 @@
 #include "absl/strings/str_split.h"
 #include "proto_convert/scene_convert.h"
 #include "server/common/status_macros.h"
+#include "server/core/retry_after.h"
+#include "server/store/fair_queue.h"
 #include "server/store/job_store.h"
 #include "spdlog/spdlog.h"
 
@@ -47,9 +49,29 @@ absl::Status Emit(Txn& txn, ProgressHub* hub, const std::string& id, v1::JobEven
   return absl::OkStatus();
 }
 
-// The lease row when `token` is the job's current lease of a RUNNING job.
-absl::StatusOr<LeaseRow> CheckLease(Db& db, const std::string& id, int64_t token) {
+absl::Status JobNotFound(const std::string& id) {
+  // The same words as job_store's for a missing row: another user's job id
+  // and an unknown one read alike.
+  return absl::NotFoundError(absl::StrCat("job ", id, " not found"));
+}
+
+// The job's lease row when `caller` may see the job; NotFound otherwise.
+absl::StatusOr<LeaseRow> LoadVisible(Db& db, const Principal& caller, const std::string& id) {
   ASSIGN_OR_RETURN(LeaseRow row, job_store::LoadLease(db, id));
+  if (!caller.Owns(row.owner)) return JobNotFound(id);
+  return row;
+}
+
+// The lease row when `token` is the job's current lease of a RUNNING job and
+// `caller` is the worker token that took it (lease tokens are sequential,
+// so the fencing token alone would be guessable by another worker).
+absl::StatusOr<LeaseRow> CheckLease(Db& db, const Principal& caller, const std::string& id,
+                                    int64_t token) {
+  ASSIGN_OR_RETURN(LeaseRow row, job_store::LoadLease(db, id));
+  if (row.principal != caller.token_id && !caller.is_admin()) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("lease lost: job ", id, " is not leased to this worker token"));
+  }
   if (row.state != Job::RUNNING || row.token != token) {
     return absl::FailedPreconditionError(absl::StrCat(
         "lease lost: job ", id, " is ", Job::State_Name(row.state), " with lease ", row.token,
@@ -148,7 +170,10 @@ Watcher::Next Watcher::Poll(v1::JobEvent* event) {
 // ------------------------------------------------------------- JobManager
 
 JobManager::JobManager(Store* store, JobManagerOptions options)
-    : store_(store), options_(std::move(options)), hub_(options_.watcher_buffer) {
+    : store_(store),
+      options_(std::move(options)),
+      hub_(options_.watcher_buffer),
+      submit_limiter_(options_.submit_rate_per_s, options_.submit_burst) {
   std::random_device rd;
   id_state_ = (static_cast<uint64_t>(rd()) << 32) ^ rd() ^
               static_cast<uint64_t>(NowMicros());
@@ -211,8 +236,36 @@ int JobManager::ActiveWorkers() {
   return n;
 }
 
-absl::StatusOr<Job> JobManager::Submit(const v1::SubmitJobRequest& request) {
+absl::Status JobManager::CheckStudySize(int64_t jobs) const {
+  if (options_.max_study_jobs > 0 && jobs > options_.max_study_jobs) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("max_study_jobs: a study may hold at most ", options_.max_study_jobs,
+                     " jobs (--max-study-jobs), asked for ", jobs));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<Job> JobManager::Submit(const Principal& caller,
+                                       const v1::SubmitJobRequest& request) {
   if (!accepting_) return absl::UnavailableError("server is draining; not accepting jobs");
+  // First, before any work is spent on the request.
+  if (absl::Duration wait = submit_limiter_.Take(caller.user); wait > absl::ZeroDuration()) {
+    absl::Status limited = absl::ResourceExhaustedError(absl::StrFormat(
+        "submit_rate: user %s may submit %g jobs/s with bursts of %g (--submit-rate, "
+        "--submit-burst); retry after %.3f s",
+        caller.user, submit_limiter_.rate_per_s(), submit_limiter_.burst(),
+        absl::ToDoubleSeconds(wait)));
+    SetRetryAfter(&limited, wait);
+    return limited;
+  }
+  if (request.priority() < -1000 || request.priority() > 1000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("priority: must be in -1000..1000, got ", request.priority()));
+  }
+  if (request.study_id().size() > 128) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "study_id: at most 128 bytes, got ", request.study_id().size()));
+  }
   if (!request.has_scene()) return absl::InvalidArgumentError("scene: required");
   if (!std::isfinite(request.velocity_m_s()) || request.velocity_m_s() < 0) {
     return absl::InvalidArgumentError(
@@ -229,7 +282,7 @@ absl::StatusOr<Job> JobManager::Submit(const v1::SubmitJobRequest& request) {
   }
   v1::Scene scene = request.scene();
   if (request.velocity_m_s() > 0) scene.mutable_projectile()->set_velocity_m_s(request.velocity_m_s());
-  absl::StatusOr<solver::Scene> checked = convert::SceneFromProto(scene);
+  absl::StatusOr<solver::Scene> checked = convert::SceneFromProto(scene, options_.scene_limits);
   if (!checked.ok()) {
     return absl::Status(checked.status().code(),
                         checked.status().code() == absl::StatusCode::kInvalidArgument
@@ -244,6 +297,11 @@ absl::StatusOr<Job> JobManager::Submit(const v1::SubmitJobRequest& request) {
   job.solver_version = options_.solver_version;
   job.labels.insert(request.labels().begin(), request.labels().end());
   job.create_time_us = NowMicros();
+  job.owner = caller.user;
+  job.priority = request.priority();
+  job.study_id = request.study_id();
+  const std::optional<std::string> cache_owner =
+      options_.share_cache_across_users ? std::nullopt : std::optional<std::string>(caller.user);
 
   Job result;
   bool queued = false, was_cached = false;
@@ -251,7 +309,7 @@ absl::StatusOr<Job> JobManager::Submit(const v1::SubmitJobRequest& request) {
     Db& db = txn.db();
     if (!job.request_id.empty()) {
       ASSIGN_OR_RETURN(std::optional<std::string> existing,
-                       job_store::FindByRequestId(db, job.request_id));
+                       job_store::FindByRequestId(db, job.owner, job.request_id));
       if (existing) {
         ASSIGN_OR_RETURN(result, job_store::Load(db, *existing, true));
         if (result.scene_hash() != job.scene_hash) {
@@ -264,15 +322,43 @@ absl::StatusOr<Job> JobManager::Submit(const v1::SubmitJobRequest& request) {
     }
     std::optional<std::string> from;
     if (!request.force()) {
-      ASSIGN_OR_RETURN(from, job_store::FindSucceededByHash(db, job.scene_hash));
+      ASSIGN_OR_RETURN(from, job_store::FindSucceededByHash(db, job.scene_hash, cache_owner));
     }
+    // Another user's job is never named to this one.
+    std::string source = "an identical earlier run";
     if (from) {
       job.state = Job::SUCCEEDED;
       job.cached_from = *from;
+      ASSIGN_OR_RETURN(LeaseRow src, job_store::LoadLease(db, *from));
+      if (src.owner == job.owner) source = absl::StrCat("job ", *from);
     } else if (!request.force()) {
       ASSIGN_OR_RETURN(std::optional<std::string> leader,
-                       job_store::FindActiveByHash(db, job.scene_hash));
-      if (leader) job.follows = *leader;
+                       job_store::FindActiveByHash(db, job.scene_hash, cache_owner));
+      if (leader) {
+        job.follows = *leader;
+        ASSIGN_OR_RETURN(LeaseRow src, job_store::LoadLease(db, *leader));
+        source = src.owner == job.owner ? absl::StrCat("the identical job ", *leader)
+                                        : std::string("an identical job");
+      }
+    }
+    if (!from) {
+      if (options_.max_queued_per_user > 0) {
+        ASSIGN_OR_RETURN(int64_t queued_now, job_store::CountOwned(db, job.owner, Job::QUEUED));
+        if (queued_now >= options_.max_queued_per_user) {
+          return absl::ResourceExhaustedError(absl::StrCat(
+              "max_queued_per_user: user ", job.owner, " has ", queued_now,
+              " queued jobs, the limit (--max-queued-per-user ", options_.max_queued_per_user,
+              "); wait for some to start or cancel some"));
+        }
+      }
+    }
+    if (!job.study_id.empty() && options_.max_study_jobs > 0) {
+      ASSIGN_OR_RETURN(int64_t in_study, job_store::CountStudy(db, job.owner, job.study_id));
+      if (in_study >= options_.max_study_jobs) {
+        return absl::ResourceExhaustedError(absl::StrCat(
+            "max_study_jobs: study '", job.study_id, "' already holds ", in_study,
+            " jobs, the limit (--max-study-jobs ", options_.max_study_jobs, ")"));
+      }
     }
     RETURN_IF_ERROR(job_store::Insert(db, job));
     if (from) {
@@ -281,15 +367,14 @@ absl::StatusOr<Job> JobManager::Submit(const v1::SubmitJobRequest& request) {
                                         {{"start_time_us", job.create_time_us},
                                          {"end_time_us", job.create_time_us}}));
       RETURN_IF_ERROR(Emit(txn, &hub_, job.id,
-                           StateEvent(Job::SUCCEEDED, absl::StrCat("cached: result of job ", *from))));
+                           StateEvent(Job::SUCCEEDED, absl::StrCat("cached: result of ", source))));
       was_cached = true;
     } else {
       RETURN_IF_ERROR(Emit(txn, &hub_, job.id,
                            StateEvent(Job::QUEUED, job.follows.empty()
                                                        ? std::string("queued")
-                                                       : absl::StrCat("queued; waiting for the "
-                                                                      "identical job ",
-                                                                      job.follows))));
+                                                       : absl::StrCat("queued; waiting for ",
+                                                                      source))));
       queued = true;
     }
     ASSIGN_OR_RETURN(result, job_store::Load(db, job.id, true));
@@ -311,18 +396,22 @@ absl::StatusOr<Job> JobManager::Submit(const v1::SubmitJobRequest& request) {
   return result;
 }
 
-absl::StatusOr<Job> JobManager::Get(const std::string& id, bool omit_scene) {
+absl::StatusOr<Job> JobManager::Get(const Principal& caller, const std::string& id,
+                                    bool omit_scene) {
   Job job;
   RETURN_IF_ERROR(store_->Read([&](Db& db) -> absl::Status {
     ASSIGN_OR_RETURN(job, job_store::Load(db, id, !omit_scene));
     return absl::OkStatus();
   }));
+  if (!caller.Owns(job.owner())) return JobNotFound(id);
   return job;
 }
 
-absl::StatusOr<v1::ListJobsResponse> JobManager::List(const v1::ListJobsRequest& request) {
+absl::StatusOr<v1::ListJobsResponse> JobManager::List(const Principal& caller,
+                                                      const v1::ListJobsRequest& request) {
   JobFilter filter;
   filter.state = request.state();
+  if (!caller.is_admin()) filter.owner = caller.user;
   if (request.page_size() < 0) return absl::InvalidArgumentError("page_size: must be >= 0");
   filter.limit = request.page_size() == 0 ? 50 : std::min(request.page_size(), 1000);
   for (int i = 0; i < request.labels_size(); ++i) {
@@ -355,12 +444,12 @@ absl::StatusOr<v1::ListJobsResponse> JobManager::List(const v1::ListJobsRequest&
   return response;
 }
 
-absl::StatusOr<Job> JobManager::Cancel(const std::string& id) {
+absl::StatusOr<Job> JobManager::Cancel(const Principal& caller, const std::string& id) {
   Job result;
-  spdlog::info("event=job_cancel job={}", id);
+  spdlog::info("event=job_cancel job={} user={}", id, caller.user);
   RETURN_IF_ERROR(store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
-    ASSIGN_OR_RETURN(LeaseRow row, job_store::LoadLease(db, id));
+    ASSIGN_OR_RETURN(LeaseRow row, LoadVisible(db, caller, id));
     if (row.state == Job::QUEUED) {
       RETURN_IF_ERROR(job_store::Update(db, id,
                                         {{"state", static_cast<int64_t>(Job::CANCELLED)},
@@ -377,9 +466,9 @@ absl::StatusOr<Job> JobManager::Cancel(const std::string& id) {
   return result;
 }
 
-absl::Status JobManager::Delete(const std::string& id) {
+absl::Status JobManager::Delete(const Principal& caller, const std::string& id) {
   return store_->Write([&](Txn& txn) -> absl::Status {
-    ASSIGN_OR_RETURN(LeaseRow row, job_store::LoadLease(txn.db(), id));
+    ASSIGN_OR_RETURN(LeaseRow row, LoadVisible(txn.db(), caller, id));
     if (row.state == Job::RUNNING) {
       return absl::FailedPreconditionError(
           absl::StrCat("job ", id, " is RUNNING; cancel it first"));
@@ -391,8 +480,9 @@ absl::Status JobManager::Delete(const std::string& id) {
   });
 }
 
-absl::StatusOr<v1::GetResultResponse> JobManager::GetResult(const std::string& id) {
-  ASSIGN_OR_RETURN(Job job, Get(id, /*omit_scene=*/true));
+absl::StatusOr<v1::GetResultResponse> JobManager::GetResult(const Principal& caller,
+                                                            const std::string& id) {
+  ASSIGN_OR_RETURN(Job job, Get(caller, id, /*omit_scene=*/true));
   if (!IsFinal(job.state())) {
     return absl::FailedPreconditionError(
         absl::StrCat("job ", id, " is ", Job::State_Name(job.state()), ": no result yet"));
@@ -408,18 +498,20 @@ absl::StatusOr<v1::GetResultResponse> JobManager::GetResult(const std::string& i
   return response;
 }
 
-absl::StatusOr<std::unique_ptr<Watcher>> JobManager::Watch(const std::string& id,
+absl::StatusOr<std::unique_ptr<Watcher>> JobManager::Watch(const Principal& caller,
+                                                           const std::string& id,
                                                            int64_t after_sequence) {
   if (after_sequence < 0) return absl::InvalidArgumentError("after_sequence: must be >= 0");
   std::unique_ptr<Watcher> w(new Watcher(this, id, after_sequence));
   w->sub_ = hub_.Subscribe(id);  // before reading the store: nothing falls between
   RETURN_IF_ERROR(store_->Read([&](Db& db) -> absl::Status {
-    return job_store::LoadLease(db, id).status();
+    return LoadVisible(db, caller, id).status();
   }));
   return w;
 }
 
-absl::StatusOr<SeriesCursor> JobManager::OpenSeries(const v1::GetTimeSeriesRequest& request) {
+absl::StatusOr<SeriesCursor> JobManager::OpenSeries(const Principal& caller,
+                                                    const v1::GetTimeSeriesRequest& request) {
   if (request.chunk_rows() < 0) return absl::InvalidArgumentError("chunk_rows: must be >= 0");
   if (request.end_time_s() > 0 && request.end_time_s() < request.start_time_s()) {
     return absl::InvalidArgumentError("end_time_s: must be >= start_time_s (or 0)");
@@ -432,7 +524,7 @@ absl::StatusOr<SeriesCursor> JobManager::OpenSeries(const v1::GetTimeSeriesReque
   Job::State state = Job::STATE_UNSPECIFIED;
   SeriesInfo info;
   RETURN_IF_ERROR(store_->Read([&](Db& db) -> absl::Status {
-    ASSIGN_OR_RETURN(LeaseRow row, job_store::LoadLease(db, c.job_id));
+    ASSIGN_OR_RETURN(LeaseRow row, LoadVisible(db, caller, c.job_id));
     state = row.state;
     ASSIGN_OR_RETURN(info, job_store::LoadSeriesInfo(db, c.job_id));
     return absl::OkStatus();
@@ -512,15 +604,16 @@ absl::StatusOr<bool> JobManager::NextSeriesChunk(SeriesCursor* c, v1::TimeSeries
 
 // ------------------------------------------------------------ Worker side
 
-void JobManager::LeaseAsync(const v1::LeaseJobRequest& request, std::function<bool()> cancelled,
-                            LeaseCallback done) {
+void JobManager::LeaseAsync(const Principal& caller, const v1::LeaseJobRequest& request,
+                            std::function<bool()> cancelled, LeaseCallback done) {
   SawWorker(request.worker_id());
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (!draining_ && !stopping_) {
       absl::Duration wait =
           std::min(absl::Milliseconds(std::max(0, request.wait_ms())), options_.max_lease_wait);
-      waiters_.push_back({request, absl::Now() + wait, std::move(cancelled), std::move(done)});
+      waiters_.push_back(
+          {caller, request, absl::Now() + wait, std::move(cancelled), std::move(done)});
       work_hint_ = true;
       cv_.notify_all();
       return;
@@ -531,12 +624,15 @@ void JobManager::LeaseAsync(const v1::LeaseJobRequest& request, std::function<bo
   done(response);
 }
 
-absl::StatusOr<v1::LeaseJobResponse> JobManager::TryLease(const v1::LeaseJobRequest& request) {
+absl::StatusOr<v1::LeaseJobResponse> JobManager::TryLease(const Principal& caller,
+                                                          const v1::LeaseJobRequest& request) {
   v1::LeaseJobResponse response;
   RETURN_IF_ERROR(store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
-    ASSIGN_OR_RETURN(std::optional<std::string> id, job_store::OldestQueued(db));
-    if (!id) return absl::OkStatus();
+    ASSIGN_OR_RETURN(std::optional<fair_queue::Pick> pick,
+                     fair_queue::Next(db, options_.max_running_per_user));
+    if (!pick) return absl::OkStatus();
+    const std::string* id = &pick->job_id;
     ASSIGN_OR_RETURN(LeaseRow row, job_store::LoadLease(db, *id));
     ASSIGN_OR_RETURN(int64_t token, job_store::NextToken(db));
     const int64_t now = NowMicros();
@@ -548,10 +644,12 @@ absl::StatusOr<v1::LeaseJobResponse> JobManager::TryLease(const v1::LeaseJobRequ
                                         {"lease_token", token},
                                         {"lease_deadline_us", deadline},
                                         {"lease_worker", request.worker_id()},
+                                        {"lease_principal", caller.token_id},
                                         {"fraction_done", 0.0},
                                         {"simulated_time_s", 0.0}};
     if (!job.has_start_time()) sets.push_back({"start_time_us", now});
     RETURN_IF_ERROR(job_store::Update(db, *id, sets));
+    RETURN_IF_ERROR(fair_queue::RecordLease(db, *pick, token));
     RETURN_IF_ERROR(Emit(txn, &hub_, *id,
                          StateEvent(Job::RUNNING, absl::StrCat("attempt ", attempt, " on worker ",
                                                                request.worker_id()))));
@@ -615,7 +713,7 @@ void JobManager::DispatchLoop() {
       LeaseWaiter w = std::move(waiters_.front());
       waiters_.pop_front();
       lock.unlock();
-      absl::StatusOr<v1::LeaseJobResponse> lease = TryLease(w.request);
+      absl::StatusOr<v1::LeaseJobResponse> lease = TryLease(w.caller, w.request);
       if (!lease.ok()) {
         w.done(lease.status());
         lock.lock();
@@ -647,12 +745,13 @@ void JobManager::DispatchLoop() {
   }
 }
 
-absl::StatusOr<v1::HeartbeatResponse> JobManager::Heartbeat(const v1::HeartbeatRequest& request) {
+absl::StatusOr<v1::HeartbeatResponse> JobManager::Heartbeat(const Principal& caller,
+                                                            const v1::HeartbeatRequest& request) {
   SawWorker(request.worker_id());
   v1::HeartbeatResponse response;
   RETURN_IF_ERROR(store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
-    ASSIGN_OR_RETURN(LeaseRow row, CheckLease(db, request.job_id(), request.token()));
+    ASSIGN_OR_RETURN(LeaseRow row, CheckLease(db, caller, request.job_id(), request.token()));
     const int64_t deadline = NowMicros() + absl::ToInt64Microseconds(options_.lease);
     std::vector<job_store::Set> sets = {{"lease_deadline_us", deadline}};
     if (request.progress_size() > 0) {
@@ -673,7 +772,8 @@ absl::StatusOr<v1::HeartbeatResponse> JobManager::Heartbeat(const v1::HeartbeatR
   return response;
 }
 
-absl::Status JobManager::UploadSeries(const v1::UploadSeriesRequest& request) {
+absl::Status JobManager::UploadSeries(const Principal& caller,
+                                      const v1::UploadSeriesRequest& request) {
   const int cols = request.columns_size();
   if (cols == 0 || request.values_size() % cols != 0) {
     return absl::InvalidArgumentError("values: must be rows * columns");
@@ -685,27 +785,29 @@ absl::Status JobManager::UploadSeries(const v1::UploadSeriesRequest& request) {
   const std::string columns = absl::StrJoin(request.columns(), ",");
   return store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
-    RETURN_IF_ERROR(CheckLease(db, request.job_id(), request.token()).status());
+    RETURN_IF_ERROR(CheckLease(db, caller, request.job_id(), request.token()).status());
     RETURN_IF_ERROR(job_store::Update(db, request.job_id(), {{"series_columns", columns}}));
     return job_store::PutSeriesRows(db, request.job_id(), request.token(), request.first_row(), cols,
                                     time_col, request.values().data(), request.values_size() / cols);
   });
 }
 
-absl::Status JobManager::UploadSnapshot(const v1::UploadSnapshotRequest& request) {
+absl::Status JobManager::UploadSnapshot(const Principal& caller,
+                                        const v1::UploadSnapshotRequest& request) {
   if (request.parts() < 1 || request.part() < 0 || request.part() >= request.parts() ||
       request.index() < 0) {
     return absl::InvalidArgumentError("part/parts/index out of range");
   }
   return store_->Write([&](Txn& txn) -> absl::Status {
-    RETURN_IF_ERROR(CheckLease(txn.db(), request.job_id(), request.token()).status());
+    RETURN_IF_ERROR(CheckLease(txn.db(), caller, request.job_id(), request.token()).status());
     return job_store::PutSnapshotPart(txn.db(), request.job_id(), request.token(), request.index(),
                                       request.part(), request.parts(), request.time_s(),
                                       request.data());
   });
 }
 
-absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJobRequest& request) {
+absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(
+    const Principal& caller, const v1::CompleteJobRequest& request) {
   SawWorker(request.worker_id());
   v1::CompleteJobResponse response;
   double run_seconds = -1;
@@ -714,11 +816,12 @@ absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJ
     Db& db = txn.db();
     const std::string& id = request.job_id();
     ASSIGN_OR_RETURN(LeaseRow row, job_store::LoadLease(db, id));
-    if (IsFinal(row.state) && row.token == request.token()) {  // a retried Complete
+    if (IsFinal(row.state) && row.token == request.token() &&
+        (row.principal == caller.token_id || caller.is_admin())) {  // a retried Complete
       response.set_state(row.state);
       return absl::OkStatus();
     }
-    RETURN_IF_ERROR(CheckLease(db, id, request.token()).status());
+    RETURN_IF_ERROR(CheckLease(db, caller, id, request.token()).status());
     ASSIGN_OR_RETURN(int64_t rows, job_store::CountSeriesRows(db, id, request.token()));
     if (rows != request.series_rows()) {
       return absl::FailedPreconditionError(absl::StrCat("series: ", rows, " of ",
@@ -797,6 +900,8 @@ absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJ
                  request.has_summary() ? request.summary().stop_reason() : request.error());
     ++completed_;
     if (run_seconds >= 0) run_seconds_.Record(run_seconds);
+    // A user at the running limit may have become leasable again.
+    if (options_.max_running_per_user > 0) NotifyWork();
   }
   return response;
 }
@@ -864,7 +969,13 @@ absl::Status JobManager::SettleFollowers(Txn& txn, const std::string& leader, Jo
   ASSIGN_OR_RETURN(std::vector<std::string> followers, job_store::Followers(db, leader));
   if (followers.empty()) return absl::OkStatus();
   const int64_t now = NowMicros();
+  ASSIGN_OR_RETURN(LeaseRow leader_row, job_store::LoadLease(db, leader));
   for (const std::string& id : followers) {
+    // Another user's job is never named to this one.
+    ASSIGN_OR_RETURN(LeaseRow follower_row, job_store::LoadLease(db, id));
+    const bool same_owner = follower_row.owner == leader_row.owner;
+    const std::string leader_name =
+        same_owner ? absl::StrCat("the identical job ", leader) : std::string("an identical job");
     if (state == Job::SUCCEEDED) {
       RETURN_IF_ERROR(job_store::CopyResult(db, leader, id));
       RETURN_IF_ERROR(job_store::Update(db, id,
@@ -875,17 +986,21 @@ absl::Status JobManager::SettleFollowers(Txn& txn, const std::string& leader, Jo
                                          {"start_time_us", now},
                                          {"end_time_us", now}}));
       RETURN_IF_ERROR(Emit(txn, &hub_, id,
-                           StateEvent(Job::SUCCEEDED,
-                                      absl::StrCat("cached: result of the identical job ", leader))));
+                           StateEvent(Job::SUCCEEDED, absl::StrCat("cached: result of ",
+                                                                   leader_name))));
       ++cached_;
     } else {
       RETURN_IF_ERROR(job_store::Update(db, id, {{"follows", std::string()}}));
       RETURN_IF_ERROR(Emit(
           txn, &hub_, id,
           StateEvent(Job::QUEUED,
-                     absl::StrCat("the identical job ", leader, " ended ",
-                                  state == Job::STATE_UNSPECIFIED ? "DELETED" : Job::State_Name(state),
-                                  "; this one runs itself"))));
+                     same_owner
+                         ? absl::StrCat(leader_name, " ended ",
+                                        state == Job::STATE_UNSPECIFIED ? "DELETED"
+                                                                        : Job::State_Name(state),
+                                        "; this one runs itself")
+                         : std::string("the identical run this job waited for gave no result; "
+                                       "this one runs itself"))));
     }
   }
   if (state != Job::SUCCEEDED) txn.OnCommit([this] { NotifyWork(); });

@@ -24,9 +24,12 @@
 #include "absl/time/time.h"
 #include "laminate/v1/jobs.pb.h"
 #include "laminate/v1/worker.pb.h"
+#include "server/auth/principal.h"
 #include "server/common/histogram.h"
 #include "server/core/progress_hub.h"
+#include "server/core/rate_limiter.h"
 #include "server/store/store.h"
+#include "solver/scene.h"
 
 namespace laminate::server {
 
@@ -48,6 +51,26 @@ struct JobManagerOptions {
   int64_t watcher_max_lag = 10000;
   // The solver version the scene hashes of this server include.
   std::string solver_version;
+
+  // --- Limits of a shared server (each error names its limit) ---
+  // Scene size: nodes, steps, snapshots, series rows (InvalidArgument).
+  solver::SceneLimits scene_limits;
+  // QUEUED jobs one user may have (ResourceExhausted). 0: no limit.
+  int64_t max_queued_per_user = 10000;
+  // RUNNING jobs one user may have at once; the scheduler passes over a
+  // user at the limit. 0: no limit.
+  int max_running_per_user = 0;
+  // Jobs one study (owner, study_id) may hold (ResourceExhausted). 0: no limit.
+  int64_t max_study_jobs = 10000;
+  // Submissions per user: a token bucket (ResourceExhausted with a retry
+  // delay). rate <= 0: no limit.
+  double submit_rate_per_s = 50;
+  double submit_burst = 1000;
+  // Serve a stored result of an identical scene submitted by another user.
+  // The result is a pure function of the scene the requester sent, so it
+  // tells them nothing they could not compute; the source job's id and
+  // owner are never shown. false: the cache is per user.
+  bool share_cache_across_users = true;
 };
 
 class JobManager;
@@ -110,16 +133,26 @@ class JobManager {
   void Stop();
 
   // --- Public API (JobService) ---
-  absl::StatusOr<v1::Job> Submit(const v1::SubmitJobRequest& request);
-  absl::StatusOr<v1::Job> Get(const std::string& id, bool omit_scene);
-  absl::StatusOr<v1::ListJobsResponse> List(const v1::ListJobsRequest& request);
-  absl::StatusOr<v1::Job> Cancel(const std::string& id);
-  absl::Status Delete(const std::string& id);
-  absl::StatusOr<v1::GetResultResponse> GetResult(const std::string& id);
-  absl::StatusOr<std::unique_ptr<Watcher>> Watch(const std::string& id, int64_t after_sequence);
+  // Every call acts for `caller`: a user sees and touches only the jobs they
+  // own, and another user's job id answers NotFound exactly like an id that
+  // does not exist (ids leak nothing); admins see every job.
+  absl::StatusOr<v1::Job> Submit(const Principal& caller, const v1::SubmitJobRequest& request);
+  absl::StatusOr<v1::Job> Get(const Principal& caller, const std::string& id, bool omit_scene);
+  absl::StatusOr<v1::ListJobsResponse> List(const Principal& caller,
+                                            const v1::ListJobsRequest& request);
+  absl::StatusOr<v1::Job> Cancel(const Principal& caller, const std::string& id);
+  absl::Status Delete(const Principal& caller, const std::string& id);
+  absl::StatusOr<v1::GetResultResponse> GetResult(const Principal& caller, const std::string& id);
+  absl::StatusOr<std::unique_ptr<Watcher>> Watch(const Principal& caller, const std::string& id,
+                                                 int64_t after_sequence);
   // Rows per chunk: as asked (default 1000, max 10000), and at most 1 MiB of
   // values per chunk.
-  absl::StatusOr<SeriesCursor> OpenSeries(const v1::GetTimeSeriesRequest& request);
+  absl::StatusOr<SeriesCursor> OpenSeries(const Principal& caller,
+                                          const v1::GetTimeSeriesRequest& request);
+  // The study-size hook for code that creates a whole study at once: OK when
+  // a study of `jobs` jobs fits max_study_jobs, else ResourceExhausted
+  // naming the limit. (Submit checks it per job as well.)
+  absl::Status CheckStudySize(int64_t jobs) const;
   // The next chunk; false when the series is exhausted (the first call
   // always gives a chunk, with the column names, even for no rows).
   absl::StatusOr<bool> NextSeriesChunk(SeriesCursor* cursor, v1::TimeSeriesChunk* chunk);
@@ -129,12 +162,16 @@ class JobManager {
   // Long poll: `done` is called (from the dispatcher thread) with a lease,
   // with none after the wait, or with drain. `cancelled` says the caller
   // went away (no lease is given to it then).
-  void LeaseAsync(const v1::LeaseJobRequest& request, std::function<bool()> cancelled,
-                  LeaseCallback done);
-  absl::StatusOr<v1::HeartbeatResponse> Heartbeat(const v1::HeartbeatRequest& request);
-  absl::Status UploadSeries(const v1::UploadSeriesRequest& request);
-  absl::Status UploadSnapshot(const v1::UploadSnapshotRequest& request);
-  absl::StatusOr<v1::CompleteJobResponse> Complete(const v1::CompleteJobRequest& request);
+  // The lease is bound to `caller`'s token: the calls below succeed only
+  // for the same worker token and the lease's fencing token.
+  void LeaseAsync(const Principal& caller, const v1::LeaseJobRequest& request,
+                  std::function<bool()> cancelled, LeaseCallback done);
+  absl::StatusOr<v1::HeartbeatResponse> Heartbeat(const Principal& caller,
+                                                  const v1::HeartbeatRequest& request);
+  absl::Status UploadSeries(const Principal& caller, const v1::UploadSeriesRequest& request);
+  absl::Status UploadSnapshot(const Principal& caller, const v1::UploadSnapshotRequest& request);
+  absl::StatusOr<v1::CompleteJobResponse> Complete(const Principal& caller,
+                                                   const v1::CompleteJobRequest& request);
 
   // --- Operations ---
   // Stop accepting jobs and giving leases (SIGTERM).
@@ -153,12 +190,14 @@ class JobManager {
  private:
   friend class Watcher;
   struct LeaseWaiter {
+    Principal caller;
     v1::LeaseJobRequest request;
     absl::Time deadline;
     std::function<bool()> cancelled;
     LeaseCallback done;
   };
-  absl::StatusOr<v1::LeaseJobResponse> TryLease(const v1::LeaseJobRequest& request);
+  absl::StatusOr<v1::LeaseJobResponse> TryLease(const Principal& caller,
+                                                const v1::LeaseJobRequest& request);
   // Inside the transaction that ended `leader` (state final, or
   // STATE_UNSPECIFIED when it is deleted): its followers take its result
   // when it SUCCEEDED, else they are released to run themselves.
@@ -171,6 +210,7 @@ class JobManager {
   Store* const store_;
   const JobManagerOptions options_;
   ProgressHub hub_;
+  RateLimiter submit_limiter_;
 
   std::mutex mu_;
   std::condition_variable cv_;

@@ -9,8 +9,11 @@
 #include <chrono>
 #include <cstring>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "spdlog/spdlog.h"
+
+extern char** environ;
 
 namespace laminate::server {
 
@@ -39,6 +42,24 @@ pid_t LocalProcessExecutor::Spawn() {
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  // The environment is built before fork (no allocation in the child): ours,
+  // with extra_env's names replaced.
+  std::vector<std::string> env_strings;
+  for (char** e = environ; e != nullptr && *e != nullptr; ++e) {
+    absl::string_view entry(*e);
+    bool replaced = false;
+    for (const std::string& extra : options_.extra_env) {
+      const size_t eq = extra.find('=');
+      if (eq != std::string::npos && absl::StartsWith(entry, extra.substr(0, eq + 1))) {
+        replaced = true;
+      }
+    }
+    if (!replaced) env_strings.emplace_back(entry);
+  }
+  env_strings.insert(env_strings.end(), options_.extra_env.begin(), options_.extra_env.end());
+  std::vector<char*> envp;
+  for (std::string& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
   const pid_t parent = getpid();
   pid_t pid = fork();
   if (pid == 0) {
@@ -48,7 +69,7 @@ pid_t LocalProcessExecutor::Spawn() {
     sigset_t none;
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, nullptr);
-    execv(argv[0], argv.data());
+    execve(argv[0], argv.data(), envp.data());
     _exit(127);
   }
   if (pid < 0) {

@@ -28,6 +28,9 @@ struct LocalProcessExecutorOptions {
   int threads_per_worker = 1;
   // Extra arguments for every worker.
   std::vector<std::string> extra_args;
+  // Extra NAME=VALUE environment entries for every worker (the worker token
+  // goes here, never in argv, which every local user can read in ps).
+  std::vector<std::string> extra_env;
 };
 
 class LocalProcessExecutor final : public Executor {

@@ -20,7 +20,8 @@ class WatchCall : public std::enable_shared_from_this<WatchCall> {
  public:
   WatchCall(WatchReactor* reactor, JobManager* manager, ThreadPool* pool)
       : reactor_(reactor), manager_(manager), pool_(pool) {}
-  void Open(const v1::WatchJobRequest& request);
+  void Open(const Authenticator* auth, const std::string& authorization,
+            const v1::WatchJobRequest& request);
   void Pump();
   void WriteDone(bool ok);
   void Cancel();
@@ -54,11 +55,14 @@ class WatchCall : public std::enable_shared_from_this<WatchCall> {
 
 class WatchReactor final : public grpc::ServerWriteReactor<v1::JobEvent> {
  public:
-  WatchReactor(JobManager* manager, ThreadPool* pool, const v1::WatchJobRequest* request)
+  WatchReactor(JobManager* manager, ThreadPool* pool, const Authenticator* auth,
+               std::string authorization, const v1::WatchJobRequest* request)
       : call_(std::make_shared<WatchCall>(this, manager, pool)) {
     std::shared_ptr<WatchCall> call = call_;
     v1::WatchJobRequest copy = *request;
-    pool->Schedule([call, copy] { call->Open(copy); });
+    pool->Schedule([call, copy, auth, authorization = std::move(authorization)] {
+      call->Open(auth, authorization, copy);
+    });
   }
   void OnWriteDone(bool ok) override { call_->WriteDone(ok); }
   void OnCancel() override { call_->Cancel(); }
@@ -71,10 +75,13 @@ class WatchReactor final : public grpc::ServerWriteReactor<v1::JobEvent> {
   std::shared_ptr<WatchCall> call_;
 };
 
-void WatchCall::Open(const v1::WatchJobRequest& request) {
+void WatchCall::Open(const Authenticator* auth, const std::string& authorization,
+                     const v1::WatchJobRequest& request) {
   job_id_ = request.id();
+  absl::StatusOr<Principal> caller = AuthenticateCall(auth, authorization, Api::kJobs);
   absl::StatusOr<std::unique_ptr<Watcher>> watcher =
-      manager_->Watch(request.id(), request.after_sequence());
+      caller.ok() ? manager_->Watch(*caller, request.id(), request.after_sequence())
+                  : absl::StatusOr<std::unique_ptr<Watcher>>(caller.status());
   if (!watcher.ok()) {
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -194,8 +201,10 @@ void WatchCall::Cancel() {
 
 class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk> {
  public:
-  SeriesReactor(JobManager* manager, ThreadPool* pool, const v1::GetTimeSeriesRequest* request)
-      : manager_(manager), pool_(pool), request_(*request) {
+  SeriesReactor(JobManager* manager, ThreadPool* pool, const Authenticator* auth,
+                std::string authorization, const v1::GetTimeSeriesRequest* request)
+      : manager_(manager), pool_(pool), auth_(auth), authorization_(std::move(authorization)),
+        request_(*request) {
     pool_->Schedule([this] { Open(); });
   }
   void OnWriteDone(bool ok) override {
@@ -210,7 +219,10 @@ class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk>
 
  private:
   void Open() {
-    absl::StatusOr<SeriesCursor> cursor = manager_->OpenSeries(request_);
+    absl::StatusOr<Principal> caller = AuthenticateCall(auth_, authorization_, Api::kJobs);
+    absl::StatusOr<SeriesCursor> cursor =
+        caller.ok() ? manager_->OpenSeries(*caller, request_)
+                    : absl::StatusOr<SeriesCursor>(caller.status());
     if (!cursor.ok()) {
       Finish(ToGrpcStatus(cursor.status()));
       return;
@@ -237,6 +249,8 @@ class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk>
 
   JobManager* const manager_;
   ThreadPool* const pool_;
+  const Authenticator* const auth_;
+  const std::string authorization_;
   const v1::GetTimeSeriesRequest request_;
   SeriesCursor cursor_;
   v1::TimeSeriesChunk chunk_;
@@ -248,53 +262,59 @@ class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk>
 grpc::ServerUnaryReactor* JobServiceImpl::SubmitJob(grpc::CallbackServerContext* ctx,
                                                     const v1::SubmitJobRequest* request,
                                                     v1::Job* response) {
-  return Unary(ctx, pool_, response, [this, request] { return manager_->Submit(*request); });
+  return Unary(ctx, pool_, auth_, Api::kJobs, response,
+               [this, request](const Principal& p) { return manager_->Submit(p, *request); });
 }
 
 grpc::ServerUnaryReactor* JobServiceImpl::GetJob(grpc::CallbackServerContext* ctx,
                                                  const v1::GetJobRequest* request,
                                                  v1::Job* response) {
-  return Unary(ctx, pool_, response,
-               [this, request] { return manager_->Get(request->id(), request->omit_scene()); });
+  return Unary(ctx, pool_, auth_, Api::kJobs, response, [this, request](const Principal& p) {
+    return manager_->Get(p, request->id(), request->omit_scene());
+  });
 }
 
 grpc::ServerUnaryReactor* JobServiceImpl::ListJobs(grpc::CallbackServerContext* ctx,
                                                    const v1::ListJobsRequest* request,
                                                    v1::ListJobsResponse* response) {
-  return Unary(ctx, pool_, response, [this, request] { return manager_->List(*request); });
+  return Unary(ctx, pool_, auth_, Api::kJobs, response,
+               [this, request](const Principal& p) { return manager_->List(p, *request); });
 }
 
 grpc::ServerUnaryReactor* JobServiceImpl::CancelJob(grpc::CallbackServerContext* ctx,
                                                     const v1::CancelJobRequest* request,
                                                     v1::Job* response) {
-  return Unary(ctx, pool_, response, [this, request] { return manager_->Cancel(request->id()); });
+  return Unary(ctx, pool_, auth_, Api::kJobs, response,
+               [this, request](const Principal& p) { return manager_->Cancel(p, request->id()); });
 }
 
 grpc::ServerUnaryReactor* JobServiceImpl::DeleteJob(grpc::CallbackServerContext* ctx,
                                                     const v1::DeleteJobRequest* request,
                                                     v1::DeleteJobResponse* response) {
-  return Unary(ctx, pool_, response, [this, request]() -> absl::StatusOr<v1::DeleteJobResponse> {
-    absl::Status s = manager_->Delete(request->id());
-    if (!s.ok()) return s;
-    return v1::DeleteJobResponse();
-  });
+  return Unary(ctx, pool_, auth_, Api::kJobs, response,
+               [this, request](const Principal& p) -> absl::StatusOr<v1::DeleteJobResponse> {
+                 absl::Status s = manager_->Delete(p, request->id());
+                 if (!s.ok()) return s;
+                 return v1::DeleteJobResponse();
+               });
 }
 
 grpc::ServerUnaryReactor* JobServiceImpl::GetResult(grpc::CallbackServerContext* ctx,
                                                     const v1::GetResultRequest* request,
                                                     v1::GetResultResponse* response) {
-  return Unary(ctx, pool_, response,
-               [this, request] { return manager_->GetResult(request->id()); });
+  return Unary(ctx, pool_, auth_, Api::kJobs, response, [this, request](const Principal& p) {
+    return manager_->GetResult(p, request->id());
+  });
 }
 
 grpc::ServerWriteReactor<v1::JobEvent>* JobServiceImpl::WatchJob(
     grpc::CallbackServerContext* ctx, const v1::WatchJobRequest* request) {
-  return new WatchReactor(manager_, pool_, request);
+  return new WatchReactor(manager_, pool_, auth_, AuthorizationOf(ctx), request);
 }
 
 grpc::ServerWriteReactor<v1::TimeSeriesChunk>* JobServiceImpl::GetTimeSeries(
     grpc::CallbackServerContext* ctx, const v1::GetTimeSeriesRequest* request) {
-  return new SeriesReactor(manager_, pool_, request);
+  return new SeriesReactor(manager_, pool_, auth_, AuthorizationOf(ctx), request);
 }
 
 }  // namespace laminate::server

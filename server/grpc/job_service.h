@@ -4,6 +4,7 @@
 #define LAMINATE_SERVER_GRPC_JOB_SERVICE_H_
 
 #include "laminate/v1/jobs.grpc.pb.h"
+#include "server/auth/authenticator.h"
 #include "server/common/thread_pool.h"
 #include "server/core/job_manager.h"
 
@@ -11,7 +12,8 @@ namespace laminate::server {
 
 class JobServiceImpl final : public v1::JobService::CallbackService {
  public:
-  JobServiceImpl(JobManager* manager, ThreadPool* pool) : manager_(manager), pool_(pool) {}
+  JobServiceImpl(JobManager* manager, ThreadPool* pool, const Authenticator* auth)
+      : manager_(manager), pool_(pool), auth_(auth) {}
 
   grpc::ServerUnaryReactor* SubmitJob(grpc::CallbackServerContext* ctx,
                                       const v1::SubmitJobRequest* request,
@@ -38,6 +40,7 @@ class JobServiceImpl final : public v1::JobService::CallbackService {
  private:
   JobManager* const manager_;
   ThreadPool* const pool_;
+  const Authenticator* const auth_;
 };
 
 }  // namespace laminate::server

@@ -5,6 +5,7 @@
 #define LAMINATE_SERVER_GRPC_WORKER_SERVICE_H_
 
 #include "laminate/v1/worker.grpc.pb.h"
+#include "server/auth/authenticator.h"
 #include "server/common/thread_pool.h"
 #include "server/core/job_manager.h"
 
@@ -12,7 +13,8 @@ namespace laminate::server {
 
 class WorkerServiceImpl final : public v1::WorkerService::CallbackService {
  public:
-  WorkerServiceImpl(JobManager* manager, ThreadPool* pool) : manager_(manager), pool_(pool) {}
+  WorkerServiceImpl(JobManager* manager, ThreadPool* pool, const Authenticator* auth)
+      : manager_(manager), pool_(pool), auth_(auth) {}
 
   grpc::ServerUnaryReactor* LeaseJob(grpc::CallbackServerContext* ctx,
                                      const v1::LeaseJobRequest* request,
@@ -33,6 +35,7 @@ class WorkerServiceImpl final : public v1::WorkerService::CallbackService {
  private:
   JobManager* const manager_;
   ThreadPool* const pool_;
+  const Authenticator* const auth_;
 };
 
 }  // namespace laminate::server

@@ -17,6 +17,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_join.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/clock.h"
@@ -38,7 +39,6 @@ using laminate::v1::TimeSeriesChunk;
 
 // Limits. Fixed here (RestOptions is the server's contract); each bounds what
 // one client can hold.
-constexpr size_t kMaxBodyBytes = size_t{16} << 20;   // larger: 413
 constexpr size_t kWorkerThreads = 64;                // open connections served at once
 // Each event or series stream holds a worker thread: past this many, new
 // streams get 429 so that unary requests always find a thread.
@@ -141,7 +141,15 @@ bool ValidMetadataValue(absl::string_view value) {
 class RestGateway::Impl {
  public:
   Impl(std::shared_ptr<grpc::Channel> channel, RestOptions options)
-      : stub_(JobService::NewStub(channel)), options_(std::move(options)) {}
+      : stub_(JobService::NewStub(channel)), options_(std::move(options)) {
+    if (!options_.tls_cert_file.empty()) {
+      http_ = std::make_unique<httplib::SSLServer>(
+          options_.tls_cert_file.c_str(), options_.tls_key_file.c_str(),
+          options_.tls_client_ca_file.empty() ? nullptr : options_.tls_client_ca_file.c_str());
+    } else {
+      http_ = std::make_unique<httplib::Server>();
+    }
+  }
 
   ~Impl() { Stop(); }
 
@@ -222,7 +230,7 @@ class RestGateway::Impl {
 
   std::unique_ptr<JobService::Stub> stub_;
   const RestOptions options_;
-  httplib::Server http_;
+  std::unique_ptr<httplib::Server> http_;  // an SSLServer with TLS
   std::thread thread_;
   int port_ = 0;
   std::atomic<int> active_streams_{0};
@@ -235,6 +243,12 @@ class RestGateway::Impl {
 };
 
 absl::Status RestGateway::Impl::Start() {
+  if (!http_->is_valid()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "REST gateway: cannot use TLS certificate ", options_.tls_cert_file, " / key ",
+        options_.tls_key_file,
+        options_.tls_client_ca_file.empty() ? "" : " / client CA " + options_.tls_client_ca_file));
+  }
   // A client that disconnects mid-response must not kill the process.
   struct sigaction current = {};
   if (sigaction(SIGPIPE, nullptr, &current) == 0 &&
@@ -243,32 +257,34 @@ absl::Status RestGateway::Impl::Start() {
   }
   // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, with which a
   // second server on a busy port would silently share it.
-  http_.set_socket_options([](int sock) {
+  http_->set_socket_options([](int sock) {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });
-  http_.new_task_queue = [] { return new httplib::ThreadPool(kWorkerThreads); };
-  http_.set_payload_max_length(kMaxBodyBytes);
-  http_.set_read_timeout(kReadTimeoutS, 0);
-  http_.set_write_timeout(kWriteTimeoutS, 0);
-  http_.set_keep_alive_timeout(kKeepAliveTimeoutS);
-  http_.set_keep_alive_max_count(kKeepAliveMaxRequests);
+  http_->new_task_queue = [] { return new httplib::ThreadPool(kWorkerThreads); };
+  http_->set_payload_max_length(options_.max_body_bytes);
+  http_->set_read_timeout(kReadTimeoutS, 0);
+  http_->set_write_timeout(kWriteTimeoutS, 0);
+  http_->set_keep_alive_timeout(kKeepAliveTimeoutS);
+  http_->set_keep_alive_max_count(kKeepAliveMaxRequests);
   auto handler = [this](const httplib::Request& req, httplib::Response& res) {
     Handle(req, res);
   };
   // Routing is ours (rest_request.cc), so every method reaches Handle.
-  http_.Get(".*", handler);
-  http_.Post(".*", handler);
-  http_.Put(".*", handler);
-  http_.Patch(".*", handler);
-  http_.Delete(".*", handler);
-  http_.Options(".*", handler);
-  http_.set_error_handler([](const httplib::Request&, httplib::Response& res) {
+  http_->Get(".*", handler);
+  http_->Post(".*", handler);
+  http_->Put(".*", handler);
+  http_->Patch(".*", handler);
+  http_->Delete(".*", handler);
+  http_->Options(".*", handler);
+  const size_t max_body = options_.max_body_bytes;
+  http_->set_error_handler([max_body](const httplib::Request&, httplib::Response& res) {
     if (!res.body.empty()) return;
     if (res.status == 413) {
       SendError(res,
                 absl::ResourceExhaustedError(absl::StrCat(
-                    "request body larger than ", kMaxBodyBytes, " bytes")),
+                    "max_request_bytes: request body larger than ", max_body,
+                    " bytes (--max-request-bytes)")),
                 413);
     } else {
       res.set_content(
@@ -278,16 +294,16 @@ absl::Status RestGateway::Impl::Start() {
           "application/json");
     }
   });
-  http_.set_exception_handler(
+  http_->set_exception_handler(
       [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         SendError(res, absl::InternalError("internal error in the REST gateway"));
       });
-  http_.set_logger([this](const httplib::Request&, const httplib::Response& res) {
+  http_->set_logger([this](const httplib::Request&, const httplib::Response& res) {
     CountResponse(res.status);
   });
 
   if (options_.port == 0) {
-    port_ = http_.bind_to_any_port(options_.host);
+    port_ = http_->bind_to_any_port(options_.host);
     if (port_ <= 0) {
       return absl::UnavailableError(
           absl::StrCat("REST gateway: cannot bind ", options_.host, ":0"));
@@ -297,17 +313,17 @@ absl::Status RestGateway::Impl::Start() {
       return absl::InvalidArgumentError(
           absl::StrCat("REST gateway: bad port ", options_.port));
     }
-    if (!http_.bind_to_port(options_.host, options_.port)) {
+    if (!http_->bind_to_port(options_.host, options_.port)) {
       return absl::UnavailableError(absl::StrCat(
           "REST gateway: cannot bind ", options_.host, ":", options_.port));
     }
     port_ = options_.port;
   }
-  thread_ = std::thread([this] { http_.listen_after_bind(); });
+  thread_ = std::thread([this] { http_->listen_after_bind(); });
   // httplib's stop() is a no-op until the accept loop runs: wait for it, or
   // a Stop() right after Start() would leave the loop running forever.
   const absl::Time deadline = absl::Now() + absl::Seconds(10);
-  while (!http_.is_running()) {
+  while (!http_->is_running()) {
     if (absl::Now() > deadline) {
       return absl::InternalError("REST gateway: accept loop did not start");
     }
@@ -329,7 +345,7 @@ void RestGateway::Impl::Stop() {
   while (active_streams_.load() > 0 && absl::Now() < deadline) {
     absl::SleepFor(absl::Milliseconds(5));
   }
-  http_.stop();
+  http_->stop();
   if (thread_.joinable()) thread_.join();
 }
 
@@ -368,7 +384,19 @@ void RestGateway::Impl::Unary(const httplib::Request& http,
   CallRegistration registration(this, &context);
   Reply reply;
   grpc::Status status = call(&context, &reply);
-  if (!status.ok()) return SendError(res, FromGrpc(status));
+  if (!status.ok()) {
+    // A retry delay from the server (rate limit): HTTP's Retry-After, in
+    // whole seconds, rounded up.
+    const auto& trailers = context.GetServerTrailingMetadata();
+    if (auto it = trailers.find("retry-after"); it != trailers.end()) {
+      double seconds = 1;
+      if (absl::SimpleAtod(absl::string_view(it->second.data(), it->second.size()), &seconds)) {
+        res.set_header("Retry-After",
+                       std::to_string(std::max<int64_t>(1, static_cast<int64_t>(std::ceil(seconds)))));
+      }
+    }
+    return SendError(res, FromGrpc(status));
+  }
   SendMessage(res, reply);
 }
 

@@ -19,6 +19,13 @@ struct RestOptions {
   std::string host = "127.0.0.1";
   int port = 8080;
   std::function<std::string()> metrics_text;  // metrics_text returns Prometheus text for GET /metrics
+  // HTTPS when both are set (PEM files).
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  // With HTTPS: clients must present a certificate signed by this CA (PEM).
+  std::string tls_client_ca_file;
+  // Larger request bodies get 413.
+  size_t max_body_bytes = size_t{16} << 20;
 };
 
 class RestGateway {

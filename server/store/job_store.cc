@@ -23,7 +23,7 @@ namespace {
 constexpr char kJobColumns[] =
     "id, request_id, state, scene_hash, cached, attempts, error, failure_kind, "
     "create_time_us, start_time_us, end_time_us, fraction_done, simulated_time_s, owner, "
-    "executor, executor_job_id, summary, seq";
+    "executor, executor_job_id, summary, seq, priority, study_id";
 
 void SetTime(int64_t us, google::protobuf::Timestamp* t) {
   *t = google::protobuf::util::TimeUtil::MicrosecondsToTimestamp(us);
@@ -40,7 +40,7 @@ absl::Status LoadLabels(Db& db, v1::Job* job) {
   return absl::OkStatus();
 }
 
-// Fills the job from a row of kJobColumns (+ scene as column 18 when asked).
+// Fills the job from a row of kJobColumns (+ scene as column 20 when asked).
 void FromRow(const Stmt& s, bool with_scene, v1::Job* job) {
   job->set_id(s.Text(0));
   job->set_request_id(s.Text(1));
@@ -59,7 +59,9 @@ void FromRow(const Stmt& s, bool with_scene, v1::Job* job) {
   job->set_executor(s.Text(14));
   job->set_executor_job_id(s.Text(15));
   if (!s.IsNull(16)) job->mutable_summary()->ParseFromString(s.Blob(16));
-  if (with_scene) job->mutable_scene()->ParseFromString(s.Blob(18));
+  job->set_priority(static_cast<int32_t>(s.Int(18)));
+  job->set_study_id(s.Text(19));
+  if (with_scene) job->mutable_scene()->ParseFromString(s.Blob(20));
 }
 
 }  // namespace
@@ -68,7 +70,8 @@ absl::Status Insert(Db& db, const NewJob& job) {
   ASSIGN_OR_RETURN(
       Stmt stmt,
       db.Prepare("INSERT INTO jobs (id, request_id, state, scene, scene_hash, solver_version, "
-                 "create_time_us, cached, cached_from, follows) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+                 "create_time_us, cached, cached_from, follows, owner, priority, study_id) "
+                 "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
   stmt.Bind(1, job.id)
       .Bind(2, job.request_id)
       .Bind(3, static_cast<int64_t>(job.state))
@@ -78,7 +81,10 @@ absl::Status Insert(Db& db, const NewJob& job) {
       .Bind(7, job.create_time_us)
       .Bind(8, static_cast<int64_t>(job.cached_from.empty() ? 0 : 1))
       .Bind(9, job.cached_from)
-      .Bind(10, job.follows);
+      .Bind(10, job.follows)
+      .Bind(11, job.owner)
+      .Bind(12, static_cast<int64_t>(job.priority))
+      .Bind(13, job.study_id);
   RETURN_IF_ERROR(stmt.Exec());
   for (const auto& [key, value] : job.labels) {
     ASSIGN_OR_RETURN(Stmt label,
@@ -102,9 +108,11 @@ absl::StatusOr<v1::Job> Load(Db& db, const std::string& id, bool with_scene) {
   return job;
 }
 
-absl::StatusOr<std::optional<std::string>> FindByRequestId(Db& db, const std::string& request_id) {
-  ASSIGN_OR_RETURN(Stmt stmt, db.Prepare("SELECT id FROM jobs WHERE request_id = ?"));
-  stmt.Bind(1, request_id);
+absl::StatusOr<std::optional<std::string>> FindByRequestId(Db& db, const std::string& owner,
+                                                           const std::string& request_id) {
+  ASSIGN_OR_RETURN(Stmt stmt,
+                   db.Prepare("SELECT id FROM jobs WHERE owner = ? AND request_id = ?"));
+  stmt.Bind(1, owner).Bind(2, request_id);
   ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return std::optional<std::string>();
   std::string id = stmt.Text(0);
@@ -112,11 +120,14 @@ absl::StatusOr<std::optional<std::string>> FindByRequestId(Db& db, const std::st
   return std::optional<std::string>(id);
 }
 
-absl::StatusOr<std::optional<std::string>> FindSucceededByHash(Db& db, const std::string& hash) {
+absl::StatusOr<std::optional<std::string>> FindSucceededByHash(
+    Db& db, const std::string& hash, const std::optional<std::string>& owner) {
   ASSIGN_OR_RETURN(Stmt stmt,
                    db.Prepare("SELECT id FROM jobs WHERE scene_hash = ? AND state = ? "
+                              "AND (?3 IS NULL OR owner = ?3) "
                               "ORDER BY cached, seq DESC LIMIT 1"));
   stmt.Bind(1, hash).Bind(2, static_cast<int64_t>(v1::Job::SUCCEEDED));
+  if (owner) stmt.Bind(3, *owner); else stmt.BindNull(3);
   ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return std::optional<std::string>();
   std::string id = stmt.Text(0);
@@ -128,6 +139,7 @@ absl::StatusOr<std::vector<v1::Job>> List(Db& db, const JobFilter& filter, bool 
                                           int64_t* last_seq) {
   std::string sql = absl::StrCat("SELECT ", kJobColumns, ", scene FROM jobs WHERE seq > ?");
   if (filter.state != v1::Job::STATE_UNSPECIFIED) absl::StrAppend(&sql, " AND state = ?");
+  if (filter.owner) absl::StrAppend(&sql, " AND owner = ?");
   for (size_t i = 0; i < filter.labels.size(); ++i) {
     absl::StrAppend(&sql,
                     " AND EXISTS (SELECT 1 FROM job_labels l WHERE l.job_id = jobs.id AND "
@@ -138,6 +150,7 @@ absl::StatusOr<std::vector<v1::Job>> List(Db& db, const JobFilter& filter, bool 
   int i = 1;
   stmt.Bind(i++, filter.after_seq);
   if (filter.state != v1::Job::STATE_UNSPECIFIED) stmt.Bind(i++, static_cast<int64_t>(filter.state));
+  if (filter.owner) stmt.Bind(i++, *filter.owner);
   for (const auto& [k, v] : filter.labels) {
     stmt.Bind(i++, k);
     stmt.Bind(i++, v);
@@ -158,7 +171,7 @@ absl::StatusOr<std::vector<v1::Job>> List(Db& db, const JobFilter& filter, bool 
 absl::StatusOr<LeaseRow> LoadLease(Db& db, const std::string& id) {
   ASSIGN_OR_RETURN(Stmt stmt,
                    db.Prepare("SELECT state, lease_token, lease_deadline_us, lease_worker, "
-                              "attempts, cancel_requested FROM jobs WHERE id = ?"));
+                              "attempts, cancel_requested, owner, lease_principal FROM jobs WHERE id = ?"));
   stmt.Bind(1, id);
   ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return absl::NotFoundError(absl::StrCat("job ", id, " not found"));
@@ -170,6 +183,8 @@ absl::StatusOr<LeaseRow> LoadLease(Db& db, const std::string& id) {
   r.worker = stmt.Text(3);
   r.attempts = static_cast<int>(stmt.Int(4));
   r.cancel_requested = stmt.Int(5) != 0;
+  r.owner = stmt.Text(6);
+  r.principal = stmt.Text(7);
   RETURN_IF_ERROR(stmt.Exec());
   return r;
 }
@@ -184,11 +199,15 @@ absl::StatusOr<std::string> LoadSceneBytes(Db& db, const std::string& id) {
   return bytes;
 }
 
-absl::StatusOr<std::optional<std::string>> OldestQueued(Db& db) {
+absl::StatusOr<std::optional<std::string>> FindActiveByHash(
+    Db& db, const std::string& hash, const std::optional<std::string>& owner) {
   ASSIGN_OR_RETURN(Stmt stmt,
-                   db.Prepare("SELECT id FROM jobs WHERE state = ? AND follows = '' "
-                              "ORDER BY seq LIMIT 1"));
-  stmt.Bind(1, static_cast<int64_t>(v1::Job::QUEUED));
+                   db.Prepare("SELECT id FROM jobs WHERE scene_hash = ? AND state IN (?, ?) AND "
+                              "follows = '' AND (?4 IS NULL OR owner = ?4) ORDER BY seq LIMIT 1"));
+  stmt.Bind(1, hash)
+      .Bind(2, static_cast<int64_t>(v1::Job::QUEUED))
+      .Bind(3, static_cast<int64_t>(v1::Job::RUNNING));
+  if (owner) stmt.Bind(4, *owner); else stmt.BindNull(4);
   ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return std::optional<std::string>();
   std::string id = stmt.Text(0);
@@ -196,18 +215,23 @@ absl::StatusOr<std::optional<std::string>> OldestQueued(Db& db) {
   return std::optional<std::string>(id);
 }
 
-absl::StatusOr<std::optional<std::string>> FindActiveByHash(Db& db, const std::string& hash) {
-  ASSIGN_OR_RETURN(Stmt stmt,
-                   db.Prepare("SELECT id FROM jobs WHERE scene_hash = ? AND state IN (?, ?) AND "
-                              "follows = '' ORDER BY seq LIMIT 1"));
-  stmt.Bind(1, hash)
-      .Bind(2, static_cast<int64_t>(v1::Job::QUEUED))
-      .Bind(3, static_cast<int64_t>(v1::Job::RUNNING));
+absl::StatusOr<int64_t> CountOwned(Db& db, const std::string& owner, v1::Job::State state) {
+  ASSIGN_OR_RETURN(Stmt stmt, db.Prepare("SELECT COUNT(*) FROM jobs WHERE state = ? AND owner = ?"));
+  stmt.Bind(1, static_cast<int64_t>(state)).Bind(2, owner);
   ASSIGN_OR_RETURN(bool row, stmt.Step());
-  if (!row) return std::optional<std::string>();
-  std::string id = stmt.Text(0);
+  const int64_t n = row ? stmt.Int(0) : 0;
   RETURN_IF_ERROR(stmt.Exec());
-  return std::optional<std::string>(id);
+  return n;
+}
+
+absl::StatusOr<int64_t> CountStudy(Db& db, const std::string& owner, const std::string& study_id) {
+  ASSIGN_OR_RETURN(Stmt stmt,
+                   db.Prepare("SELECT COUNT(*) FROM jobs WHERE owner = ? AND study_id = ?"));
+  stmt.Bind(1, owner).Bind(2, study_id);
+  ASSIGN_OR_RETURN(bool row, stmt.Step());
+  const int64_t n = row ? stmt.Int(0) : 0;
+  RETURN_IF_ERROR(stmt.Exec());
+  return n;
 }
 
 absl::StatusOr<std::vector<std::string>> Followers(Db& db, const std::string& leader) {

@@ -31,6 +31,9 @@ struct LeaseRow {
   std::string worker;
   int attempts = 0;
   bool cancel_requested = false;
+  std::string owner;
+  // Token id of the worker that holds the lease ("" in open mode).
+  std::string principal;
 };
 
 struct NewJob {
@@ -42,6 +45,9 @@ struct NewJob {
   std::string solver_version;
   std::map<std::string, std::string> labels;
   int64_t create_time_us = 0;
+  std::string owner;
+  int priority = 0;
+  std::string study_id;
   // A cached job: a copy of this finished job's result.
   std::string cached_from;
   // A follower: waits (QUEUED, never leased) for this identical job.
@@ -53,6 +59,8 @@ struct JobFilter {
   std::vector<std::pair<std::string, std::string>> labels;
   int64_t after_seq = 0;
   int limit = 50;
+  // Only this owner's jobs; nullopt: everyone's (admins).
+  std::optional<std::string> owner;
 };
 
 struct SeriesInfo {
@@ -65,18 +73,26 @@ namespace job_store {
 absl::Status Insert(Db& db, const NewJob& job);
 // NotFound when absent.
 absl::StatusOr<v1::Job> Load(Db& db, const std::string& id, bool with_scene);
-absl::StatusOr<std::optional<std::string>> FindByRequestId(Db& db, const std::string& request_id);
-// The newest SUCCEEDED job with this hash (a finished run to reuse).
-absl::StatusOr<std::optional<std::string>> FindSucceededByHash(Db& db, const std::string& hash);
+// Request ids are per owner (two users may pick the same one).
+absl::StatusOr<std::optional<std::string>> FindByRequestId(Db& db, const std::string& owner,
+                                                           const std::string& request_id);
+// The newest SUCCEEDED job with this hash (a finished run to reuse); only
+// `owner`'s jobs when given.
+absl::StatusOr<std::optional<std::string>> FindSucceededByHash(
+    Db& db, const std::string& hash, const std::optional<std::string>& owner = std::nullopt);
 // Jobs in order of submission; `*last_seq` is the seq of the last one.
 absl::StatusOr<std::vector<v1::Job>> List(Db& db, const JobFilter& filter, bool with_scene,
                                           int64_t* last_seq);
 absl::StatusOr<LeaseRow> LoadLease(Db& db, const std::string& id);
 absl::StatusOr<std::string> LoadSceneBytes(Db& db, const std::string& id);
-// The oldest QUEUED job that is not waiting for an identical one.
-absl::StatusOr<std::optional<std::string>> OldestQueued(Db& db);
-// The oldest QUEUED or RUNNING job with this hash that runs itself.
-absl::StatusOr<std::optional<std::string>> FindActiveByHash(Db& db, const std::string& hash);
+// The oldest QUEUED or RUNNING job with this hash that runs itself; only
+// `owner`'s jobs when given.
+absl::StatusOr<std::optional<std::string>> FindActiveByHash(
+    Db& db, const std::string& hash, const std::optional<std::string>& owner = std::nullopt);
+// Jobs of `owner` in `state`.
+absl::StatusOr<int64_t> CountOwned(Db& db, const std::string& owner, v1::Job::State state);
+// Jobs of `owner` in study `study_id` (any state).
+absl::StatusOr<int64_t> CountStudy(Db& db, const std::string& owner, const std::string& study_id);
 // QUEUED jobs waiting for `leader`.
 absl::StatusOr<std::vector<std::string>> Followers(Db& db, const std::string& leader);
 absl::StatusOr<std::vector<LeaseRow>> RunningLeases(Db& db);

@@ -82,6 +82,40 @@ INSERT INTO counters(name, value) VALUES ('lease_token', 0);
 ALTER TABLE jobs ADD COLUMN follows TEXT NOT NULL DEFAULT '';
 CREATE INDEX jobs_by_follows ON jobs(follows) WHERE follows <> '';
 )sql",
+      // 3: a shared lab server. API tokens (only salted hashes, never the
+      // token); per-job priority, study (the unit of fairness inside a user)
+      // and the token id of the worker that holds the lease; the fair-share
+      // scheduler's memory of whom it served last (survives restarts).
+      R"sql(
+CREATE TABLE api_tokens (
+  id TEXT PRIMARY KEY,                     -- public part of the token
+  user TEXT NOT NULL,
+  role TEXT NOT NULL,                      -- user, admin or worker
+  salt BLOB NOT NULL,                      -- 16 random bytes
+  hash BLOB NOT NULL,                      -- SHA-256(salt || secret)
+  create_time_us INTEGER NOT NULL,
+  revoke_time_us INTEGER NOT NULL DEFAULT 0
+) WITHOUT ROWID;
+CREATE INDEX api_tokens_by_user ON api_tokens(user);
+ALTER TABLE jobs ADD COLUMN priority INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE jobs ADD COLUMN study_id TEXT NOT NULL DEFAULT '';
+ALTER TABLE jobs ADD COLUMN lease_principal TEXT NOT NULL DEFAULT '';
+CREATE INDEX jobs_fair_queue ON jobs(state, owner, priority, study_id, seq);
+CREATE INDEX jobs_by_owner ON jobs(owner, seq);
+-- request ids are unique per user, not across users
+DROP INDEX jobs_by_request_id;
+CREATE UNIQUE INDEX jobs_by_owner_request_id ON jobs(owner, request_id) WHERE request_id <> '';
+CREATE TABLE sched_users (
+  owner TEXT PRIMARY KEY,
+  last_lease INTEGER NOT NULL              -- fencing token of its last lease
+) WITHOUT ROWID;
+CREATE TABLE sched_studies (
+  owner TEXT NOT NULL,
+  study_id TEXT NOT NULL,
+  last_lease INTEGER NOT NULL,
+  PRIMARY KEY (owner, study_id)
+) WITHOUT ROWID;
+)sql",
   };
   return kMigrations;
 }

@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
+#include "server/store/fair_queue.h"
 #include "server/store/job_store.h"
 #include "server/store/schema.h"
 #include "tests/service/server_process.h"
@@ -166,12 +167,12 @@ TEST(StoreTest, MigratesAVersionOneDatabase) {
   }
   auto store = Store::Open({.path = path});
   ASSERT_TRUE(store.ok()) << store.status();
-  EXPECT_EQ((*store)->schema_version(), 2);
+  EXPECT_EQ((*store)->schema_version(), static_cast<int>(SchemaMigrations().size()));
   std::optional<std::string> next;
   ASSERT_TRUE((*store)->Read([&](Db& db) -> absl::Status {
-    auto r = job_store::OldestQueued(db);
+    auto r = fair_queue::Next(db, 0);
     if (!r.ok()) return r.status();
-    next = *r;
+    if (*r) next = (*r)->job_id;
     return absl::OkStatus();
   }).ok());
   EXPECT_EQ(next, std::optional<std::string>("old"));

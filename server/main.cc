@@ -78,7 +78,7 @@ struct Flags {
   int max_running_per_user = 0;
   int64_t max_study_jobs = 10000;
   double submit_rate = 50;
-  double submit_burst = 1000;
+  double submit_burst = 2000;
   std::string cache_scope = "global";
 };
 

@@ -65,7 +65,7 @@ struct JobManagerOptions {
   // Submissions per user: a token bucket (ResourceExhausted with a retry
   // delay). rate <= 0: no limit.
   double submit_rate_per_s = 50;
-  double submit_burst = 1000;
+  double submit_burst = 2000;
   // Serve a stored result of an identical scene submitted by another user.
   // The result is a pure function of the scene the requester sent, so it
   // tells them nothing they could not compute; the source job's id and

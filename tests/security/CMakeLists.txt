@@ -1,6 +1,6 @@
 # The shared lab server over the real laminate-server binary and real SQLite:
 # tokens, isolation, TLS, bind refusal, limits, rate limiting, fair share.
-if(NOT TARGET laminate-server OR NOT TARGET laminate-worker)
+if(NOT TARGET laminate-server OR NOT TARGET laminate-worker OR NOT TARGET laminatectl)
   return()
 endif()
 find_package(PkgConfig REQUIRED)
@@ -12,6 +12,7 @@ target_link_libraries(security_tests PRIVATE laminate_grpc gRPC::grpc++ PkgConfi
   SQLite::SQLite3 absl::strings absl::time GTest::gtest_main Threads::Threads)
 target_compile_definitions(security_tests PRIVATE
   LAMINATE_SERVER_PATH="$<TARGET_FILE:laminate-server>"
-  LAMINATE_WORKER_PATH="$<TARGET_FILE:laminate-worker>")
-add_dependencies(security_tests laminate-server laminate-worker)
+  LAMINATE_WORKER_PATH="$<TARGET_FILE:laminate-worker>"
+  LAMINATE_CTL_PATH="$<TARGET_FILE:laminatectl>")
+add_dependencies(security_tests laminate-server laminate-worker laminatectl)
 gtest_discover_tests(security_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS "service;security")

@@ -377,6 +377,47 @@ TEST_F(SecurityTest, TlsRoundTripAndPlaintextRefused) {
   EXPECT_TRUE(!plain_res || plain_res->status == 400) << plain_res->status;
 }
 
+// laminatectl and an external laminate-worker against a TLS server with
+// --auth: the token from the environment, the CA from --tls-ca.
+TEST_F(SecurityTest, LaminatectlAndARemoteWorkerUseTokenAndTls) {
+  TestCertificates certs;
+  ASSERT_TRUE(MakeCertificates(dir_.path(), &certs)) << "openssl failed";
+  const std::string alice = CreateToken("alice");
+  const std::string worker = CreateToken("node7", "--worker");
+  StartServer({"--tls-cert", certs.server_cert, "--tls-key", certs.server_key});
+  const std::string scene_file = dir_.path() + "/scene.json";
+  {
+    std::ofstream out(scene_file);
+    std::string json = SceneJson(140);
+    // The scene alone (laminatectl reads a Scene, not a request).
+    json = json.substr(std::string(R"({"scene":)").size());
+    json.pop_back();
+    out << json;
+  }
+  const std::string server = server_->grpc_address();
+  CommandResult submit = RunCommand({"/usr/bin/env", "LAMINATE_TOKEN=" + alice, LAMINATE_CTL_PATH,
+                                     "--server", server, "--tls-ca", certs.ca, "--json", "submit",
+                                     scene_file});
+  ASSERT_EQ(submit.exit_code, 0) << submit.out << submit.err;
+  EXPECT_TRUE(absl::StrContains(submit.out, "\"owner\": \"alice\"")) << submit.out;
+  // No token: refused, and laminatectl says so.
+  CommandResult refused = RunCommand({LAMINATE_CTL_PATH, "--server", server, "--tls-ca", certs.ca,
+                                      "list"});
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_TRUE(absl::StrContains(refused.out + refused.err, "bearer token"))
+      << refused.out << refused.err;
+  // The remote worker runs it.
+  CommandResult ran = RunCommand({"/usr/bin/env", "LAMINATE_TOKEN=" + worker, LAMINATE_WORKER_PATH,
+                                  "--server", server, "--tls-ca", certs.ca, "--once",
+                                  "--lease-wait-seconds", "2", "--server-timeout-seconds", "10"},
+                                 60);
+  EXPECT_EQ(ran.exit_code, 0) << ran.err;
+  CommandResult listed = RunCommand({"/usr/bin/env", "LAMINATE_TOKEN=" + alice, LAMINATE_CTL_PATH,
+                                     "--server", server, "--tls-ca", certs.ca, "--json", "list"});
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  EXPECT_TRUE(absl::StrContains(listed.out, "SUCCEEDED")) << listed.out;
+}
+
 TEST_F(SecurityTest, ClientCertificatesAreCheckedWhenAsked) {
   TestCertificates certs;
   ASSERT_TRUE(MakeCertificates(dir_.path(), &certs)) << "openssl failed";

@@ -16,3 +16,10 @@ if(TARGET laminate-server AND TARGET laminate-worker)
     LAMINATE_WORKER_PATH="$<TARGET_FILE:laminate-worker>")
   add_dependencies(service_bench laminate-server laminate-worker)
 endif()
+
+if(TARGET laminate_server_store)
+  # The cost of the fair-share pick against oldest-first (server/store/fair_queue).
+  add_executable(fair_queue_bench fair_queue_bench.cc)
+  target_include_directories(fair_queue_bench PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(fair_queue_bench PRIVATE laminate_server_store)
+endif()

@@ -1,5 +1,7 @@
 #include "server/store/fair_queue.h"
 
+#include <algorithm>
+#include <tuple>
 #include <vector>
 
 #include "laminate/v1/jobs.pb.h"
@@ -11,24 +13,81 @@ namespace {
 constexpr int64_t kQueued = v1::Job::QUEUED;
 constexpr int64_t kRunning = v1::Job::RUNNING;
 
+// Every statement below matches the partial index jobs_fair_queue (state,
+// owner, priority, study_id, seq WHERE follows = ''): the distinct owners
+// and studies are found by skipping through the index (MIN(x) > previous),
+// one probe per distinct value, so a pick costs O((users + studies) log n),
+// not a pass over the queue.
+
+// MIN(column) of the queued rows matching `stmt`'s bindings; false at the end.
+absl::StatusOr<bool> NextText(Stmt& stmt, std::string* out) {
+  ASSIGN_OR_RETURN(bool row, stmt.Step());
+  if (!row) return false;
+  const bool has = !stmt.IsNull(0);
+  if (has) *out = stmt.Text(0);
+  RETURN_IF_ERROR(stmt.Exec());
+  return has;
+}
+
+absl::StatusOr<std::vector<std::string>> QueuedOwners(Db& db) {
+  std::vector<std::string> owners;
+  ASSIGN_OR_RETURN(Stmt first, db.Prepare("SELECT MIN(owner) FROM jobs WHERE state = ? AND "
+                                          "follows = ''"));
+  first.Bind(1, kQueued);
+  std::string owner;
+  ASSIGN_OR_RETURN(bool more, NextText(first, &owner));
+  while (more) {
+    owners.push_back(owner);
+    ASSIGN_OR_RETURN(Stmt next, db.Prepare("SELECT MIN(owner) FROM jobs WHERE state = ? AND "
+                                           "follows = '' AND owner > ?"));
+    next.Bind(1, kQueued).Bind(2, owner);
+    ASSIGN_OR_RETURN(more, NextText(next, &owner));
+  }
+  return owners;
+}
+
+absl::StatusOr<std::vector<std::string>> QueuedStudies(Db& db, const std::string& owner,
+                                                      int64_t priority) {
+  std::vector<std::string> studies;
+  ASSIGN_OR_RETURN(Stmt first, db.Prepare("SELECT MIN(study_id) FROM jobs WHERE state = ? AND "
+                                          "follows = '' AND owner = ? AND priority = ?"));
+  first.Bind(1, kQueued).Bind(2, owner).Bind(3, priority);
+  std::string study;
+  ASSIGN_OR_RETURN(bool more, NextText(first, &study));
+  while (more) {
+    studies.push_back(study);
+    ASSIGN_OR_RETURN(Stmt next,
+                     db.Prepare("SELECT MIN(study_id) FROM jobs WHERE state = ? AND follows = '' "
+                                "AND owner = ? AND priority = ? AND study_id > ?"));
+    next.Bind(1, kQueued).Bind(2, owner).Bind(3, priority).Bind(4, study);
+    ASSIGN_OR_RETURN(more, NextText(next, &study));
+  }
+  return studies;
+}
+
+// The fencing token of the last lease recorded for a row of `table`; 0 when
+// never served.
+absl::StatusOr<int64_t> LastLease(Stmt& stmt) {
+  ASSIGN_OR_RETURN(bool row, stmt.Step());
+  const int64_t last = row ? stmt.Int(0) : 0;
+  if (row) RETURN_IF_ERROR(stmt.Exec());
+  return last;
+}
+
 }  // namespace
 
 absl::StatusOr<std::optional<Pick>> Next(Db& db, int max_running_per_user) {
-  // Users with runnable work, least recently served first (index
-  // jobs_fair_queue: one pass over the queued rows' index entries).
-  ASSIGN_OR_RETURN(Stmt users,
-                   db.Prepare("SELECT q.owner FROM (SELECT DISTINCT owner FROM jobs "
-                              "WHERE state = ? AND follows = '') q "
-                              "LEFT JOIN sched_users u ON u.owner = q.owner "
-                              "ORDER BY COALESCE(u.last_lease, 0), q.owner"));
-  users.Bind(1, kQueued);
-  std::vector<std::string> owners;
-  while (true) {
-    ASSIGN_OR_RETURN(bool row, users.Step());
-    if (!row) break;
-    owners.push_back(users.Text(0));
-  }
+  ASSIGN_OR_RETURN(std::vector<std::string> owners, QueuedOwners(db));
+  // Least recently served first; ties by name.
+  std::vector<std::pair<int64_t, std::string>> order;
   for (const std::string& owner : owners) {
+    ASSIGN_OR_RETURN(Stmt last, db.Prepare("SELECT last_lease FROM sched_users WHERE owner = ?"));
+    last.Bind(1, owner);
+    ASSIGN_OR_RETURN(int64_t served, LastLease(last));
+    order.emplace_back(served, owner);
+  }
+  std::sort(order.begin(), order.end());
+  for (const auto& [served, owner] : order) {
     if (max_running_per_user > 0) {
       ASSIGN_OR_RETURN(Stmt running,
                        db.Prepare("SELECT COUNT(*) FROM jobs WHERE state = ? AND owner = ?"));
@@ -39,30 +98,30 @@ absl::StatusOr<std::optional<Pick>> Next(Db& db, int max_running_per_user) {
       if (n >= max_running_per_user) continue;
     }
     ASSIGN_OR_RETURN(Stmt top, db.Prepare("SELECT MAX(priority) FROM jobs WHERE state = ? AND "
-                                          "owner = ? AND follows = ''"));
+                                          "follows = '' AND owner = ?"));
     top.Bind(1, kQueued).Bind(2, owner);
     ASSIGN_OR_RETURN(bool has_top, top.Step());
     if (!has_top || top.IsNull(0)) {
-      RETURN_IF_ERROR(top.Exec());
+      if (has_top) RETURN_IF_ERROR(top.Exec());
       continue;
     }
     const int64_t priority = top.Int(0);
     RETURN_IF_ERROR(top.Exec());
-    ASSIGN_OR_RETURN(Stmt study,
-                     db.Prepare("SELECT q.study_id FROM (SELECT DISTINCT study_id FROM jobs "
-                                "WHERE state = ? AND owner = ? AND priority = ? AND "
-                                "follows = '') q LEFT JOIN sched_studies s ON s.owner = ? AND "
-                                "s.study_id = q.study_id "
-                                "ORDER BY COALESCE(s.last_lease, 0), q.study_id LIMIT 1"));
-    study.Bind(1, kQueued).Bind(2, owner).Bind(3, priority).Bind(4, owner);
-    ASSIGN_OR_RETURN(bool has_study, study.Step());
-    if (!has_study) continue;
+    ASSIGN_OR_RETURN(std::vector<std::string> studies, QueuedStudies(db, owner, priority));
+    if (studies.empty()) continue;
+    std::pair<int64_t, std::string> best{INT64_MAX, ""};
+    for (const std::string& study : studies) {
+      ASSIGN_OR_RETURN(Stmt last, db.Prepare("SELECT last_lease FROM sched_studies WHERE "
+                                             "owner = ? AND study_id = ?"));
+      last.Bind(1, owner).Bind(2, study);
+      ASSIGN_OR_RETURN(int64_t study_served, LastLease(last));
+      best = std::min(best, {study_served, study});
+    }
     Pick pick;
     pick.owner = owner;
-    pick.study_id = study.Text(0);
-    RETURN_IF_ERROR(study.Exec());
-    ASSIGN_OR_RETURN(Stmt job, db.Prepare("SELECT id FROM jobs WHERE state = ? AND owner = ? "
-                                          "AND priority = ? AND study_id = ? AND follows = '' "
+    pick.study_id = best.second;
+    ASSIGN_OR_RETURN(Stmt job, db.Prepare("SELECT id FROM jobs WHERE state = ? AND follows = '' "
+                                          "AND owner = ? AND priority = ? AND study_id = ? "
                                           "ORDER BY seq LIMIT 1"));
     job.Bind(1, kQueued).Bind(2, owner).Bind(3, priority).Bind(4, pick.study_id);
     ASSIGN_OR_RETURN(bool has_job, job.Step());

@@ -100,7 +100,9 @@ CREATE INDEX api_tokens_by_user ON api_tokens(user);
 ALTER TABLE jobs ADD COLUMN priority INTEGER NOT NULL DEFAULT 0;
 ALTER TABLE jobs ADD COLUMN study_id TEXT NOT NULL DEFAULT '';
 ALTER TABLE jobs ADD COLUMN lease_principal TEXT NOT NULL DEFAULT '';
-CREATE INDEX jobs_fair_queue ON jobs(state, owner, priority, study_id, seq);
+-- the scheduler's walk (server/store/fair_queue.cc): only jobs that run
+-- themselves, so each of its steps is an index probe, not a scan
+CREATE INDEX jobs_fair_queue ON jobs(state, owner, priority, study_id, seq) WHERE follows = '';
 CREATE INDEX jobs_by_owner ON jobs(owner, seq);
 -- request ids are unique per user, not across users
 DROP INDEX jobs_by_request_id;

@@ -196,14 +196,16 @@ TEST_F(RestGatewayTest, InvalidSceneIs400NamingTheField) {
 }
 
 TEST_F(RestGatewayTest, UnknownFieldIs400NamingIt) {
-  auto res = http_->Post("/v1/jobs", R"({"scene": {"name": "s"}, "priority": 3})",
+  // (SubmitJobRequest has a `priority` since the shared-server issue; a
+  // misspelling of it is unknown.)
+  auto res = http_->Post("/v1/jobs", R"({"scene": {"name": "s"}, "priorty": 3})",
                          "application/json");
   ASSERT_TRUE(res);
   EXPECT_EQ(res->status, 400);
   ErrorReply error = ParseError(res->body);
   EXPECT_EQ(error.code, 400);
   EXPECT_EQ(error.status, "INVALID_ARGUMENT");
-  EXPECT_THAT(error.message, HasSubstr("priority"));
+  EXPECT_THAT(error.message, HasSubstr("priorty"));
   EXPECT_EQ(fake().submit_calls(), 0);  // rejected at the edge
 }
 

@@ -32,6 +32,12 @@ int RunTokenCommand(const std::string& db_path, const TokenCommand& command) {
         std::fprintf(stderr, "laminate-server token create: --admin and --worker exclude each other\n");
         return 2;
       }
+      if (command.user == "local-workers") {
+        std::fprintf(stderr,
+                     "laminate-server token create: user 'local-workers' is reserved for the "
+                     "server's own workers (their token is made and revoked by the server)\n");
+        return 2;
+      }
       const Role role = command.admin ? Role::kAdmin : command.worker ? Role::kWorker : Role::kUser;
       NewToken created;
       s = (*store)->Write([&](Txn& txn) -> absl::Status {

@@ -16,3 +16,8 @@ target_compile_definitions(security_tests PRIVATE
   LAMINATE_CTL_PATH="$<TARGET_FILE:laminatectl>")
 add_dependencies(security_tests laminate-server laminate-worker laminatectl)
 gtest_discover_tests(security_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS "service;security")
+
+# The token bucket alone, with explicit times.
+add_executable(rate_limiter_tests rate_limiter_test.cc)
+target_link_libraries(rate_limiter_tests PRIVATE laminate_server_core GTest::gtest_main)
+gtest_discover_tests(rate_limiter_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS security)

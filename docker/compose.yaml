@@ -14,7 +14,8 @@ services:
         LAMINATE_RUN_TESTS: "1"
     image: laminate:latest
     # The default CMD: laminate-server --db /data/laminate.db
-    #   --grpc 0.0.0.0:50051 --http 0.0.0.0:8080 (workers = cores)
+    #   --grpc 0.0.0.0:50051 --http 0.0.0.0:8080 --insecure-bind-anywhere
+    #   (open mode, workers = cores; the ports below stay on the host's loopback)
     ports:
       - "127.0.0.1:50051:50051"   # gRPC (laminatectl)
       - "127.0.0.1:8080:8080"     # REST, SSE and /metrics

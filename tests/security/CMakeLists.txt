@@ -15,7 +15,7 @@ target_compile_definitions(security_tests PRIVATE
   LAMINATE_WORKER_PATH="$<TARGET_FILE:laminate-worker>"
   LAMINATE_CTL_PATH="$<TARGET_FILE:laminatectl>")
 add_dependencies(security_tests laminate-server laminate-worker laminatectl)
-gtest_discover_tests(security_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS "service;security")
+gtest_discover_tests(security_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS security)
 
 # The token bucket alone, with explicit times.
 add_executable(rate_limiter_tests rate_limiter_test.cc)

@@ -731,6 +731,37 @@ TEST_F(SecurityTest, CachedResultsAcrossUsersNeverNameTheSourceJob) {
   EXPECT_TRUE(a3.cached());
 }
 
+// A job that waits for another user's identical in-flight job is never
+// told that job's id or what its owner did with it.
+TEST_F(SecurityTest, FollowingAnotherUsersJobNamesNeitherTheJobNorItsFate) {
+  const std::string alice = CreateToken("alice");
+  const std::string bob = CreateToken("bob");
+  StartServer({});
+  const Job a = SubmitOk(alice, SceneRequest(650));
+  const Job b = SubmitOk(bob, SceneRequest(650));
+  ASSERT_EQ(b.state(), Job::QUEUED);
+  v1::CancelJobRequest cancel;
+  cancel.set_id(a.id());
+  Job cancelled;
+  ASSERT_TRUE(Jobs()->CancelJob(Context(alice).get(), cancel, &cancelled).ok());
+  v1::CancelJobRequest cancel_b;
+  cancel_b.set_id(b.id());
+  ASSERT_TRUE(Jobs()->CancelJob(Context(bob).get(), cancel_b, &cancelled).ok());
+  v1::WatchJobRequest w;
+  w.set_id(b.id());
+  auto ctx = Context(bob);
+  auto reader = Jobs()->WatchJob(ctx.get(), w);
+  v1::JobEvent e;
+  std::string all;
+  while (reader->Read(&e)) absl::StrAppend(&all, e.state_change().message(), "\n");
+  ASSERT_TRUE(reader->Finish().ok());
+  // The control: bob's job did follow (and was released when alice's ended).
+  EXPECT_TRUE(absl::StrContains(all, "waiting for an identical job")) << all;
+  EXPECT_TRUE(absl::StrContains(all, "this one runs itself")) << all;
+  EXPECT_FALSE(absl::StrContains(all, a.id())) << all;
+  EXPECT_FALSE(absl::StrContains(all, "CANCELLED;")) << all;
+}
+
 // ------------------------------------------------------------ open mode
 
 TEST_F(SecurityTest, OpenModeOnLoopbackNeedsNoToken) {

@@ -31,8 +31,11 @@ class SlurmCommands {
   SlurmCommands(std::string bin_dir, absl::Duration timeout)
       : bin_dir_(std::move(bin_dir)), timeout_(timeout) {}
   // sbatch --parsable `args`; the job id. InvalidArgument with sbatch's own
-  // message when it refuses (bad partition, account, time limit).
-  absl::StatusOr<std::string> Submit(const std::vector<std::string>& args) const;
+  // message when it refuses (bad partition, account, time limit). sbatch
+  // exports its environment to the job (Slurm's default --export=ALL), so
+  // `env` ("NAME=value": the worker token) reaches the worker unseen in argv.
+  absl::StatusOr<std::string> Submit(const std::vector<std::string>& args,
+                                     const std::vector<std::string>& env = {}) const;
   // The states of those of `ids` Slurm still knows (squeue -t all).
   absl::StatusOr<std::map<std::string, SlurmJobState>> Query(
       const std::vector<std::string>& ids) const;

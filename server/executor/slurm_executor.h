@@ -45,8 +45,12 @@ struct SlurmExecutorOptions {
   int cpus_per_job = 1;
   // More sbatch options, verbatim (--qos=..., --hold, --constraint=...).
   std::vector<std::string> sbatch_args;
-  // More worker arguments, verbatim (the place for a worker token flag).
+  // More worker arguments, verbatim.
   std::vector<std::string> worker_args;
+  // Environment for the workers ("NAME=value"), through sbatch's exported
+  // environment: LAMINATE_TOKEN (the worker token of a server with --auth),
+  // LAMINATE_TLS_CA.
+  std::vector<std::string> worker_env;
   // Slurm jobs submitted and not yet ended, at most.
   int max_in_flight = 16;
   // How often Slurm is asked about the jobs in flight.

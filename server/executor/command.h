@@ -20,9 +20,12 @@ struct CommandResult {
 };
 
 // Error (Unavailable) only when the program could not be started or ran
-// past `timeout`; a non-zero exit is a result.
+// past `timeout`; a non-zero exit is a result. `extra_env` ("NAME=value")
+// is added to (or replaces in) this process's environment for the child
+// only: how secrets reach a program without its command line.
 absl::StatusOr<CommandResult> RunCommand(const std::vector<std::string>& argv,
-                                         absl::Duration timeout);
+                                         absl::Duration timeout,
+                                         const std::vector<std::string>& extra_env = {});
 
 }  // namespace laminate::server
 

@@ -43,10 +43,11 @@ std::string SlurmCommands::Tool(const char* name) const {
   return bin_dir_.empty() ? std::string(name) : absl::StrCat(bin_dir_, "/", name);
 }
 
-absl::StatusOr<std::string> SlurmCommands::Submit(const std::vector<std::string>& args) const {
+absl::StatusOr<std::string> SlurmCommands::Submit(const std::vector<std::string>& args,
+                                                  const std::vector<std::string>& env) const {
   std::vector<std::string> argv = {Tool("sbatch"), "--parsable"};
   argv.insert(argv.end(), args.begin(), args.end());
-  absl::StatusOr<CommandResult> r = RunCommand(argv, timeout_);
+  absl::StatusOr<CommandResult> r = RunCommand(argv, timeout_, env);
   if (!r.ok()) return r.status();
   if (r->exit_code != 0) {
     return absl::InvalidArgumentError(

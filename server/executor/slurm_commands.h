@@ -32,7 +32,10 @@ class SlurmCommands {
       : bin_dir_(std::move(bin_dir)), timeout_(timeout) {}
   // sbatch --parsable `args`; the job id. InvalidArgument with sbatch's own
   // message when it refuses (bad partition, account, time limit).
-  absl::StatusOr<std::string> Submit(const std::vector<std::string>& args) const;
+  // `env` ("NAME=value") goes into sbatch's environment, which sbatch
+  // hands to the job (its default --export=ALL).
+  absl::StatusOr<std::string> Submit(const std::vector<std::string>& args,
+                                     const std::vector<std::string>& env = {}) const;
   // The states of those of `ids` Slurm still knows (squeue -t all).
   absl::StatusOr<std::map<std::string, SlurmJobState>> Query(
       const std::vector<std::string>& ids) const;

@@ -252,7 +252,7 @@ void SlurmExecutor::SubmitQueued() {
   if (!ids.ok()) return;
   for (const std::string& id : *ids) {
     const absl::Time t0 = absl::Now();
-    absl::StatusOr<std::string> ref = slurm_.Submit(SbatchArgs(id));
+    absl::StatusOr<std::string> ref = slurm_.Submit(SbatchArgs(id), options_.worker_env);
     if (!ref.ok()) {
       ++submit_failures_;
       spdlog::warn("event=slurm_submit_failed job={} error=\"{}\"", id, ref.status().ToString());

@@ -45,8 +45,13 @@ struct SlurmExecutorOptions {
   int cpus_per_job = 1;
   // More sbatch options, verbatim (--qos=..., --hold, --constraint=...).
   std::vector<std::string> sbatch_args;
-  // More worker arguments, verbatim (the place for a worker token flag).
+  // More worker arguments, verbatim.
   std::vector<std::string> worker_args;
+  // "NAME=value" for the workers' environment, through sbatch's (sbatch
+  // exports its environment to the job by default): the place for a worker
+  // token (LAMINATE_TOKEN for the worker of the shared-server issue), kept
+  // off every command line.
+  std::vector<std::string> worker_env;
   // Slurm jobs submitted and not yet ended, at most.
   int max_in_flight = 16;
   // How often Slurm is asked about the jobs in flight.

@@ -36,6 +36,7 @@
 #include "gtest/gtest.h"
 #include "laminate/v1/jobs.grpc.pb.h"
 #include "proto_convert/scene_convert.h"
+#include "server/executor/slurm_commands.h"
 #include "solver/scene_estimate.h"
 #include "tests/service/server_process.h"
 #include "tests/service/test_scenes.h"
@@ -521,6 +522,23 @@ TEST_F(SlurmTest, PendingSlurmJobSurvivesServerRestart) {
   EXPECT_EQ(done.executor_job_id(), ref);
   EXPECT_EQ(done.attempts(), 1);
   EXPECT_EQ(WaitSlurmState(ref, {"COMPLETED"}), "COMPLETED");
+}
+
+// The worker-token path: variables given to SlurmCommands::Submit (the
+// executor's worker_env) reach the batch job's environment through sbatch,
+// and appear on no command line.
+TEST_F(SlurmTest, SubmitEnvironmentReachesTheBatchJob) {
+  server::SlurmCommands slurm("", absl::Seconds(30));
+  auto ref = slurm.Submit({absl::StrCat("--job-name=", name_, "-env"),
+                           absl::StrCat("--output=", dir_.path(), "/env-%j.out"),
+                           absl::StrCat("--chdir=", dir_.path()),
+                           "--wrap=echo token=$LAMINATE_TEST_SECRET"},
+                          {"LAMINATE_TEST_SECRET=s3cret"});
+  ASSERT_TRUE(ref.ok()) << ref.status();
+  EXPECT_EQ(WaitSlurmState(*ref, {"COMPLETED"}), "COMPLETED");
+  EXPECT_EQ(Log(absl::StrCat(dir_.path(), "/env-", *ref, ".out")), "token=s3cret\n");
+  EXPECT_FALSE(absl::StrContains(Sh("scontrol show job -o " + *ref), "s3cret"));
+  EXPECT_EQ(std::getenv("LAMINATE_TEST_SECRET"), nullptr) << "leaked into this process";
 }
 
 // sbatch options the cluster refuses stop the server at start, naming them.

@@ -16,4 +16,9 @@ target_compile_definitions(slurm_tests PRIVATE
 add_dependencies(slurm_tests laminate-server laminate-worker)
 # One cluster for all: the tests run one after the other (RUN_SERIAL), so
 # their Slurm jobs do not queue behind each other's.
-gtest_discover_tests(slurm_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 180 LABELS slurm RUN_SERIAL TRUE)
+gtest_discover_tests(slurm_tests TEST_FILTER -*.Slow* DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 180 LABELS slurm RUN_SERIAL TRUE)
+# Slurm's smallest time limit is a minute: the time-out test takes 60-95 s
+# (label slurm_slow: -L slurm selects it too, -LE slow leaves it out).
+gtest_discover_tests(slurm_tests TEST_FILTER *.Slow* DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 240 LABELS slurm_slow RUN_SERIAL TRUE)

@@ -437,6 +437,22 @@ TEST_F(SlurmTest, LastAttemptKilledFailsWithSlurmsReason) {
       << done.error();
 }
 
+// Slurm's time limit (a minute at least; slurmctld enforces it on a 30 s
+// cycle, so this takes 60-95 s: label slow): the job of a Slurm job that
+// timed out is FAILED with TIMEOUT on its last attempt.
+TEST_F(SlurmTest, SlowTimedOutSlurmJobFailsWithTimeout) {
+  Server* s = StartServer("timeout", 0, true, {"--max-attempts", "1", "--slurm-time", "1"});
+  ASSERT_NE(s, nullptr);
+  Job job = WaitRunning(s, Submit(s, LongScene(2.0)).id());
+  Job done = WaitFor(s, job.id(), [](const Job& j) { return IsFinal(j.state()); }, "final",
+                     absl::Seconds(150));
+  EXPECT_EQ(done.state(), Job::FAILED) << done.ShortDebugString();
+  EXPECT_TRUE(absl::StrContains(done.error(), absl::StrCat("attempt 1 of 1 lost: Slurm job ",
+                                                            job.executor_job_id(),
+                                                            " ended TIMEOUT")))
+      << done.error();
+}
+
 // Slurm jobs whose worker dies before leasing (here: not a worker at all)
 // count attempts too, and the job FAILS with Slurm's exit code.
 TEST_F(SlurmTest, SlurmJobThatNeverLeasesCountsAttemptsThenFails) {

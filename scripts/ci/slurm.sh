@@ -22,6 +22,9 @@
 #   SLURM_CI_WARMUP   1 (default): start also runs one tiny batch job, so the
 #                  ~3 s before slurmctld's first scheduling pass is paid there
 #
+# Two partitions on the one node: "debug" (default) and "urgent", whose jobs
+# pre-empt (cancel) debug jobs they need the CPUs of, for the pre-emption test.
+#
 # Adapted from the team's tested single-node recipe (Slurm 22.05, Debian 12).
 # Pitfalls it handles: /run/munge is a tmpfs (recreated), batch_sched_delay=0
 # (else jobs start up to 3 s late), sacct needs slurmdbd (not run here; the
@@ -150,8 +153,12 @@ KillWait=5
 # finished jobs stay visible in squeue/scontrol for this many seconds
 MinJobAge=300
 $overrides
+# pre-emption: a job of "urgent" cancels jobs of "debug" it needs the CPUs of
+PreemptType=preempt/partition_prio
+PreemptMode=CANCEL
 NodeName=${host} NodeAddr=127.0.0.1 ${node} State=UNKNOWN
-PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP
+PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP PriorityTier=1
+PartitionName=urgent Nodes=ALL MaxTime=INFINITE State=UP PriorityTier=10
 EOF
 }
 
@@ -174,7 +181,7 @@ cmd_start() {
   # readiness: controller answers AND node registered idle
   local end=$(( $(date +%s) + TIMEOUT )) st=""
   while :; do
-    st=$(sinfo -h -N -n "$(hostname -s)" -o '%T' 2>/dev/null || true)
+    st=$(sinfo -h -N -n "$(hostname -s)" -o '%T' 2>/dev/null | sort -u || true)
     [ "$st" = idle ] && break
     if [ "$(date +%s)" -gt "$end" ]; then
       tail -n 20 "$DIR/log/slurmctld.log" "$DIR/log/slurmd.log" >&2 || true

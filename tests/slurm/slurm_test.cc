@@ -422,6 +422,37 @@ TEST_F(SlurmTest, WorkerScancelledMidRunIsRetriedAndSucceeds) {
   EXPECT_TRUE(requeued) << "no QUEUED event naming Slurm job " << first;
 }
 
+// Pre-emption: a job of the higher-priority partition "urgent" of
+// scripts/ci/slurm.sh (PreemptMode=CANCEL) takes every CPU; the worker's
+// Slurm job ends PREEMPTED, its job goes back to the queue and runs to the
+// end in a new Slurm job once the CPUs are free.
+TEST_F(SlurmTest, PreemptedSlurmJobIsRetriedAndSucceeds) {
+  const std::string cpus(absl::StripAsciiWhitespace(Sh("sinfo -h -p urgent -o %c")));
+  int n = 0;
+  if (!absl::SimpleAtoi(cpus, &n) || n < 1) {
+    GTEST_SKIP() << "no 'urgent' partition (the pre-emption set-up of scripts/ci/slurm.sh): "
+                 << cpus;
+  }
+  Server* s = StartServer("preempt", 0, true, {"--max-attempts", "3", "--slurm-partition", "debug"});
+  ASSERT_NE(s, nullptr);
+  Job job = WaitRunning(s, Submit(s, LongScene(0.02)).id());
+  const std::string first = job.executor_job_id();
+  Sh(absl::StrCat("cd /tmp && sbatch -Q -p urgent -c ", n, " -J ", name_,
+                  "-urgent -o /dev/null --wrap 'sleep 2'"));
+  EXPECT_EQ(WaitSlurmState(first, {"PREEMPTED"}), "PREEMPTED");
+  Job done = WaitFinal(s, job.id());
+  ASSERT_EQ(done.state(), Job::SUCCEEDED) << done.ShortDebugString() << "\n" << Log(s->log);
+  EXPECT_EQ(done.attempts(), 2);
+  EXPECT_NE(done.executor_job_id(), first);
+  bool requeued = false;
+  for (const v1::JobEvent& e : Events(s, job.id())) {
+    requeued = requeued || absl::StrContains(e.state_change().message(),
+                                             absl::StrCat("attempt 1 of 3 lost: Slurm job ", first,
+                                                          " ended PREEMPTED"));
+  }
+  EXPECT_TRUE(requeued) << "no event naming the pre-emption of Slurm job " << first;
+}
+
 // The last attempt lost: FAILED with Slurm's account of it.
 TEST_F(SlurmTest, LastAttemptKilledFailsWithSlurmsReason) {
   Server* s = StartServer("last", 0, true, {"--max-attempts", "1"});

@@ -135,7 +135,7 @@ v1::RunSummary Comparable(v1::RunSummary s) {
 class SlurmTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string problem = SlurmProblem();
+    static const std::string problem = SlurmProblem();  // asked once per run
     if (!problem.empty()) {
       if (std::getenv("LAMINATE_REQUIRE_SLURM") != nullptr) {
         FAIL() << "LAMINATE_REQUIRE_SLURM is set but Slurm is not usable: " << problem;

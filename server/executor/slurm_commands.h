@@ -31,9 +31,9 @@ class SlurmCommands {
   SlurmCommands(std::string bin_dir, absl::Duration timeout)
       : bin_dir_(std::move(bin_dir)), timeout_(timeout) {}
   // sbatch --parsable `args`; the job id. InvalidArgument with sbatch's own
-  // message when it refuses (bad partition, account, time limit). sbatch
-  // exports its environment to the job (Slurm's default --export=ALL), so
-  // `env` ("NAME=value": the worker token) reaches the worker unseen in argv.
+  // message when it refuses (bad partition, account, time limit).
+  // `env` ("NAME=value") goes into sbatch's environment, which sbatch
+  // hands to the job (its default --export=ALL).
   absl::StatusOr<std::string> Submit(const std::vector<std::string>& args,
                                      const std::vector<std::string>& env = {}) const;
   // The states of those of `ids` Slurm still knows (squeue -t all).

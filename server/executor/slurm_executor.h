@@ -47,9 +47,10 @@ struct SlurmExecutorOptions {
   std::vector<std::string> sbatch_args;
   // More worker arguments, verbatim.
   std::vector<std::string> worker_args;
-  // Environment for the workers ("NAME=value"), through sbatch's exported
-  // environment: LAMINATE_TOKEN (the worker token of a server with --auth),
-  // LAMINATE_TLS_CA.
+  // "NAME=value" for the workers' environment, through sbatch's (sbatch
+  // exports its environment to the job by default): the place for a worker
+  // token (LAMINATE_TOKEN for the worker of the shared-server issue), kept
+  // off every command line.
   std::vector<std::string> worker_env;
   // Slurm jobs submitted and not yet ended, at most.
   int max_in_flight = 16;

@@ -8,7 +8,7 @@ if(NOT TARGET laminate-server OR NOT TARGET laminate-worker)
 endif()
 add_executable(slurm_tests slurm_test.cc ${PROJECT_SOURCE_DIR}/tests/service/server_process.cc)
 target_include_directories(slurm_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(slurm_tests PRIVATE laminate_grpc laminate_convert gRPC::grpc++ SQLite::SQLite3
+target_link_libraries(slurm_tests PRIVATE laminate_server_core laminate_grpc laminate_convert gRPC::grpc++ SQLite::SQLite3
   absl::strings absl::time GTest::gtest_main Threads::Threads)
 target_compile_definitions(slurm_tests PRIVATE
   LAMINATE_SERVER_PATH="$<TARGET_FILE:laminate-server>"
@@ -16,4 +16,9 @@ target_compile_definitions(slurm_tests PRIVATE
 add_dependencies(slurm_tests laminate-server laminate-worker)
 # One cluster for all: the tests run one after the other (RUN_SERIAL), so
 # their Slurm jobs do not queue behind each other's.
-gtest_discover_tests(slurm_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 180 LABELS slurm RUN_SERIAL TRUE)
+gtest_discover_tests(slurm_tests TEST_FILTER -*.Slow* DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 180 LABELS slurm RUN_SERIAL TRUE)
+# Slurm's smallest time limit is a minute: the time-out test takes 60-95 s
+# (label slurm_slow: -L slurm selects it too, -LE slow leaves it out).
+gtest_discover_tests(slurm_tests TEST_FILTER *.Slow* DISCOVERY_TIMEOUT 30
+  PROPERTIES TIMEOUT 240 LABELS slurm_slow RUN_SERIAL TRUE)

@@ -36,6 +36,7 @@
 #include "gtest/gtest.h"
 #include "laminate/v1/jobs.grpc.pb.h"
 #include "proto_convert/scene_convert.h"
+#include "server/executor/slurm_commands.h"
 #include "solver/scene_estimate.h"
 #include "tests/service/server_process.h"
 #include "tests/service/test_scenes.h"
@@ -134,7 +135,7 @@ v1::RunSummary Comparable(v1::RunSummary s) {
 class SlurmTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string problem = SlurmProblem();
+    static const std::string problem = SlurmProblem();  // asked once per run
     if (!problem.empty()) {
       if (std::getenv("LAMINATE_REQUIRE_SLURM") != nullptr) {
         FAIL() << "LAMINATE_REQUIRE_SLURM is set but Slurm is not usable: " << problem;
@@ -421,6 +422,37 @@ TEST_F(SlurmTest, WorkerScancelledMidRunIsRetriedAndSucceeds) {
   EXPECT_TRUE(requeued) << "no QUEUED event naming Slurm job " << first;
 }
 
+// Pre-emption: a job of the higher-priority partition "urgent" of
+// scripts/ci/slurm.sh (PreemptMode=CANCEL) takes every CPU; the worker's
+// Slurm job ends PREEMPTED, its job goes back to the queue and runs to the
+// end in a new Slurm job once the CPUs are free.
+TEST_F(SlurmTest, PreemptedSlurmJobIsRetriedAndSucceeds) {
+  const std::string cpus(absl::StripAsciiWhitespace(Sh("sinfo -h -p urgent -o %c")));
+  int n = 0;
+  if (!absl::SimpleAtoi(cpus, &n) || n < 1) {
+    GTEST_SKIP() << "no 'urgent' partition (the pre-emption set-up of scripts/ci/slurm.sh): "
+                 << cpus;
+  }
+  Server* s = StartServer("preempt", 0, true, {"--max-attempts", "3", "--slurm-partition", "debug"});
+  ASSERT_NE(s, nullptr);
+  Job job = WaitRunning(s, Submit(s, LongScene(0.02)).id());
+  const std::string first = job.executor_job_id();
+  Sh(absl::StrCat("cd /tmp && sbatch -Q -p urgent -c ", n, " -J ", name_,
+                  "-urgent -o /dev/null --wrap 'sleep 2'"));
+  EXPECT_EQ(WaitSlurmState(first, {"PREEMPTED"}), "PREEMPTED");
+  Job done = WaitFinal(s, job.id());
+  ASSERT_EQ(done.state(), Job::SUCCEEDED) << done.ShortDebugString() << "\n" << Log(s->log);
+  EXPECT_EQ(done.attempts(), 2);
+  EXPECT_NE(done.executor_job_id(), first);
+  bool requeued = false;
+  for (const v1::JobEvent& e : Events(s, job.id())) {
+    requeued = requeued || absl::StrContains(e.state_change().message(),
+                                             absl::StrCat("attempt 1 of 3 lost: Slurm job ", first,
+                                                          " ended PREEMPTED"));
+  }
+  EXPECT_TRUE(requeued) << "no event naming the pre-emption of Slurm job " << first;
+}
+
 // The last attempt lost: FAILED with Slurm's account of it.
 TEST_F(SlurmTest, LastAttemptKilledFailsWithSlurmsReason) {
   Server* s = StartServer("last", 0, true, {"--max-attempts", "1"});
@@ -433,6 +465,22 @@ TEST_F(SlurmTest, LastAttemptKilledFailsWithSlurmsReason) {
   EXPECT_TRUE(absl::StrContains(
       done.error(), absl::StrCat("attempt 1 of 1 lost: Slurm job ", job.executor_job_id(),
                                  " ended CANCELLED")))
+      << done.error();
+}
+
+// Slurm's time limit (a minute at least; slurmctld enforces it on a 30 s
+// cycle, so this takes 60-95 s: label slow): the job of a Slurm job that
+// timed out is FAILED with TIMEOUT on its last attempt.
+TEST_F(SlurmTest, SlowTimedOutSlurmJobFailsWithTimeout) {
+  Server* s = StartServer("timeout", 0, true, {"--max-attempts", "1", "--slurm-time", "1"});
+  ASSERT_NE(s, nullptr);
+  Job job = WaitRunning(s, Submit(s, LongScene(2.0)).id());
+  Job done = WaitFor(s, job.id(), [](const Job& j) { return IsFinal(j.state()); }, "final",
+                     absl::Seconds(150));
+  EXPECT_EQ(done.state(), Job::FAILED) << done.ShortDebugString();
+  EXPECT_TRUE(absl::StrContains(done.error(), absl::StrCat("attempt 1 of 1 lost: Slurm job ",
+                                                            job.executor_job_id(),
+                                                            " ended TIMEOUT")))
       << done.error();
 }
 
@@ -521,6 +569,23 @@ TEST_F(SlurmTest, PendingSlurmJobSurvivesServerRestart) {
   EXPECT_EQ(done.executor_job_id(), ref);
   EXPECT_EQ(done.attempts(), 1);
   EXPECT_EQ(WaitSlurmState(ref, {"COMPLETED"}), "COMPLETED");
+}
+
+// The worker-token path: variables given to SlurmCommands::Submit (the
+// executor's worker_env) reach the batch job's environment through sbatch,
+// and appear on no command line.
+TEST_F(SlurmTest, SubmitEnvironmentReachesTheBatchJob) {
+  server::SlurmCommands slurm("", absl::Seconds(30));
+  auto ref = slurm.Submit({absl::StrCat("--job-name=", name_, "-env"),
+                           absl::StrCat("--output=", dir_.path(), "/env-%j.out"),
+                           absl::StrCat("--chdir=", dir_.path()),
+                           "--wrap=echo token=$LAMINATE_TEST_SECRET"},
+                          {"LAMINATE_TEST_SECRET=s3cret"});
+  ASSERT_TRUE(ref.ok()) << ref.status();
+  EXPECT_EQ(WaitSlurmState(*ref, {"COMPLETED"}), "COMPLETED");
+  EXPECT_EQ(Log(absl::StrCat(dir_.path(), "/env-", *ref, ".out")), "token=s3cret\n");
+  EXPECT_FALSE(absl::StrContains(Sh("scontrol show job -o " + *ref), "s3cret"));
+  EXPECT_EQ(std::getenv("LAMINATE_TEST_SECRET"), nullptr) << "leaked into this process";
 }
 
 // sbatch options the cluster refuses stop the server at start, naming them.

@@ -1,32 +1,69 @@
 #!/usr/bin/env bash
 # The peer, side by side (performance issue): the same square network in
-# LAMMPS and in laminate, one thread each, node-steps per second as medians
-# of several runs, and their ratio. Needs Debian's lammps (apt-get install
-# lammps) and a built tree (build/bench/solver_bench).
+# LAMMPS and in laminate, one thread each, both cases of the issue:
+#   indent  a 4.75 mm sphere pushed in at a constant 100 m/s
+#   free    a free 3.5 g sphere of the same size at 100 m/s
+# Prints node-steps per second (nodes x steps / loop time) as medians of
+# REPEATS runs, the two codes' runs interleaved so that both see the same
+# machine load, and their ratio; then the centre-deflection and sphere-velocity
+# histories of the two codes compared (LAMMPS with its harmonic bond as timed,
+# and with the same bond slack in compression, like laminate's yarns).
+# Needs Debian's lammps (apt-get install lammps) and a built tree
+# (build/bench/solver_bench). The LAMMPS data and outputs are generated in a
+# temporary folder and removed at the end (KEEP=1 keeps and prints it).
 #   bash bench/peer_lammps.sh [REPEATS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repeats=${1:-5}
 command -v lmp >/dev/null || { echo "peer_lammps: no lmp (apt-get install lammps)" >&2; exit 2; }
+bench=build/bench/solver_bench
+[ -x "$bench" ] || { echo "peer_lammps: build $bench first" >&2; exit 2; }
 work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-python3 bench/lammps/make_network.py "$work/network.data"
-cp bench/lammps/indent.in "$work/"
-lammps=()
-for _ in $(seq "$repeats"); do
-  t=$(cd "$work" && OMP_NUM_THREADS=1 lmp -in indent.in -log none 2>&1 | sed -n 's/^Loop time of \([0-9.e+-]*\) on 1 procs for 7500 steps with 13431 atoms.*/\1/p')
-  lammps+=("$t")
-done
+if [ "${KEEP:-0}" = 1 ]; then echo "peer_lammps: outputs in $work"; else trap 'rm -rf "$work"' EXIT; fi
+python3 bench/lammps/make_network.py "$work"
+cp bench/lammps/*.in "$work/"
+echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+
+lmp_loop() {  # input file, bonds, output -> loop seconds
+  (cd "$work" && OMP_NUM_THREADS=1 lmp -in "$1" -var bonds "$2" -log none > "$3" 2>&1)
+  sed -n 's/^Loop time of \([0-9.e+-]*\) on 1 procs for 7500 steps.*/\1/p' "$work/$3"
+}
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END{print a[int((NR+1)/2)]}'; }
-t_lmp=$(median "${lammps[@]}")
-ours=$(build/bench/solver_bench --only elastic --repeats "$repeats" | awk '/^elastic/ {print $4}')
-python3 - "$t_lmp" "$ours" <<'PY'
+
+declare -A t_lmp ns_ours
+for case in indent free; do
+  input=$([ $case = indent ] && echo indent.in || echo free_sphere.in)
+  scene=$([ $case = indent ] && echo elastic || echo free)
+  l=() o=()
+  for r in $(seq "$repeats"); do
+    l+=("$(lmp_loop "$input" harmonic "$case.harmonic.$r.out")")
+    o+=("$("$bench" --only "$scene" --repeats 1 | awk -v s="$scene" '$1 == s {print $4}')")
+  done
+  t_lmp[$case]=$(median "${l[@]}")
+  ns_ours[$case]=$(median "${o[@]}")
+  echo "$case: LAMMPS loop s: ${l[*]}; laminate ns/node-step: ${o[*]}"
+done
+echo "load average after timing: $(cut -d' ' -f1-3 /proc/loadavg)"
+python3 - "${t_lmp[indent]}" "${ns_ours[indent]}" "${t_lmp[free]}" "${ns_ours[free]}" "$repeats" <<'PY'
 import sys
-t_lmp, ns_ours = float(sys.argv[1]), float(sys.argv[2])
-node_steps = 13431 * 7500
-lmp = node_steps / t_lmp
-us = 1e9 / ns_ours
-print(f"LAMMPS  : loop {t_lmp:.3f} s, {lmp:.3g} node-steps/s ({1e9/lmp:.1f} ns per node-step)")
-print(f"laminate: {us:.3g} node-steps/s ({ns_ours:.2f} ns per node-step)")
-print(f"ratio laminate / LAMMPS: {us/lmp:.2f}")
+a = sys.argv[1:5]
+print(f"\ncase    LAMMPS node-steps/s  ns/node-step   laminate node-steps/s  ns/node-step   ratio   (medians of {sys.argv[5]}, one thread)")
+for case, t_lmp, ns in (("indent", float(a[0]), float(a[1])), ("free", float(a[2]), float(a[3]))):
+    atoms = 13431
+    lmp = atoms * 7500 / t_lmp
+    us = 1e9 / ns
+    print(f"{case:7s} {lmp:12.3g}        {1e9/lmp:8.2f}       {us:12.3g}          {ns:8.2f}     {us/lmp:5.2f}")
 PY
+
+echo
+echo "Histories (7 500 steps, every 50):"
+"$bench" --only elastic --repeats 1 --history "$work/ours_indent.csv" > /dev/null
+"$bench" --only free --repeats 1 --history "$work/ours_free.csv" > /dev/null
+for case in indent free; do
+  input=$([ $case = indent ] && echo indent.in || echo free_sphere.in)
+  lmp_loop "$input" tension "$case.tension.out" > /dev/null
+  for bonds in harmonic tension; do
+    out=$([ $bonds = harmonic ] && echo "$case.harmonic.1.out" || echo "$case.tension.out")
+    python3 bench/lammps/compare_histories.py "$work/ours_$case.csv" "$work/$out" "$case/LAMMPS-$bonds"
+  done
+done

@@ -2,28 +2,40 @@
 // another in one run of this program (issue 2: what a scene pays for the
 // modules it enables; issue 5: the LAMMPS-equivalent network).
 //
-//   solver_bench [--repeats N] [--threads N] [--steps N]
+//   solver_bench [--repeats N] [--threads N] [--steps N] [--only SCENE]
+//                [--history FILE.csv] [--ftz]
+//
+// --only elastic|free|laminate runs one scene; --history writes its series
+// (every 50 steps: time, sphere z and velocity, contact force, centre
+// deflection) for bench/peer_lammps.sh; --ftz sets MXCSR's flush-to-zero and
+// denormals-are-zero bits before the run (one thread only: the pool's
+// workers keep the default).
 //
 // Scenes:
 //   elastic_sheet   one elastic woven ply, no failure, 111 x 121 nodes (full),
 //                   1 mm, node mass 7.3e-8 kg, k = 1.85e7 N/m both directions,
 //                   dt = 2e-8 s, x edges clamped, a 4.75 mm sphere driven at
 //                   100 m/s (the LAMMPS peer network)
+//   free_sphere     the same sheet and sphere, the sphere free: 3.5 g at
+//                   100 m/s (the LAMMPS peer's second case)
 //   laminate        the published scene (two bonded Zener plies with failure,
 //                   both contacts), quarter model, default step
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <vector>
+
+#include <xmmintrin.h>
 
 #include "solver/simulation.h"
 
 namespace {
 using namespace laminate::solver;
 
-Scene ElasticSheet(int steps) {
+Scene ElasticSheet(int steps, bool free_sphere = false) {
   Scene s;
   Material yarn;
   yarn.name = "elastic_yarn";
@@ -46,7 +58,8 @@ Scene ElasticSheet(int steps) {
   s.symmetry = Symmetry::kFull;
   s.projectile.diameter_m = 9.5e-3;
   s.projectile.velocity_m_s = 100;
-  s.projectile.prescribed_velocity = true;
+  s.projectile.prescribed_velocity = !free_sphere;
+  s.projectile.mass_kg = 3.5e-3;
   s.controls.time_step_s = 2e-8;
   s.controls.end_time_s = steps * 2e-8;
   s.controls.series_rows = std::max(2, steps / 50);  // a ledger sample every 50 steps
@@ -83,6 +96,22 @@ struct Figures {
   long nodes, steps;
 };
 
+std::string g_history;  // --history
+
+void WriteHistory(const TimeSeries& ts, const std::string& path) {
+  std::ofstream out(path);
+  const char* cols[] = {"time_s", "projectile_z_m", "projectile_velocity_m_s", "contact_force_n",
+                        "centre_deflection_m"};
+  out << "time_s,projectile_z_m,projectile_velocity_m_s,contact_force_n,centre_deflection_m\n";
+  char buf[64];
+  for (size_t r = 0; r < ts.rows(); ++r) {
+    for (int c = 0; c < 5; ++c) {
+      std::snprintf(buf, sizeof buf, "%.17g", ts.at(r, ts.Column(cols[c])));
+      out << buf << (c < 4 ? "," : "\n");
+    }
+  }
+}
+
 Figures Measure(const Scene& scene, int threads, int repeats) {
   std::vector<double> ns;
   Figures f{};
@@ -93,6 +122,7 @@ Figures Measure(const Scene& scene, int threads, int repeats) {
       std::exit(2);
     }
     RunResult res = (*sim)->Run(nullptr);
+    if (r == 0 && !g_history.empty()) WriteHistory(res.series, g_history);
     const auto& s = res.summary;
     f.nodes = s.nodes, f.steps = s.steps;
     ns.push_back(s.wall_time_s * 1e9 / (double(s.nodes) * double(s.steps)));
@@ -113,10 +143,13 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--steps") && i + 1 < argc) steps = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
+    if (!std::strcmp(argv[i], "--history") && i + 1 < argc) g_history = argv[++i];
+    if (!std::strcmp(argv[i], "--ftz")) _mm_setcsr(_mm_getcsr() | 0x8040);  // FTZ | DAZ
   }
   std::printf("scene            nodes   steps  ns/node-step (median of %d)  node-steps/s\n", repeats);
-  if (only == "elastic" || only == "laminate") {
-    const Figures f = Measure(only == "elastic" ? ElasticSheet(steps) : Laminate(steps), threads, repeats);
+  if (only == "elastic" || only == "free" || only == "laminate") {
+    const Scene scene = only == "laminate" ? Laminate(steps) : ElasticSheet(steps, only == "free");
+    const Figures f = Measure(scene, threads, repeats);
     std::printf("%-14s %7ld %7ld  %8.2f                     %.3g\n", only.c_str(), f.nodes, f.steps,
                 f.ns_per_node_step, 1e9 / f.ns_per_node_step);
     return 0;

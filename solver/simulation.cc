@@ -190,12 +190,19 @@ RunResult SimulationImpl::Run(Observer* observer) {
   bool stop = false;
   auto last_report = wall0;
 
-  auto record = [&](const internal::LedgerRow& L, double t) {
+  // The kinematic columns of a row are taken at the row's time: a sampled
+  // row's ledger completes one step later (Finish), when the state has moved on.
+  struct Kinematics {
+    double z_m, vz_m_s, centre_z_m;
+  };
+  auto kinematics_now = [&] { return Kinematics{proj.z_m, proj.vz_m_s, m_.plies[0].z[m_.centre_node]}; };
+  Kinematics sampled{};
+  auto record = [&](const internal::LedgerRow& L, double t, const Kinematics& kin) {
     row = {t,
-           proj.z_m,
-           proj.vz_m_s,
+           kin.z_m,
+           kin.vz_m_s,
            mult * impulse_acc / std::max(t - impulse_t0, dt),
-           m_.plies[0].z[m_.centre_node],
+           kin.centre_z_m,
            mult * L.projectile_kinetic_j,
            mult * L.target_kinetic_j,
            mult * L.elastic_j,
@@ -249,7 +256,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
     if (sampler.pending()) {
       last = sampler.Finish();
       max_resid = std::max(max_resid, last.RelativeResidual());
-      record(last, sampler.time_s());
+      record(last, sampler.time_s(), sampled);
       recorder.Add(row);
       if (!last.Finite()) {
         outcome = Outcome::kUnstable;
@@ -267,7 +274,10 @@ RunResult SimulationImpl::Run(Observer* observer) {
       }
     }
     // Kinetic at t + dt/2 and the losses so far; stored energy completes next step.
-    if (sample && !stop) sampler.Begin(m_.plies, m_.interfaces, proj, losses_, t1);
+    if (sample && !stop) {
+      sampler.Begin(m_.plies, m_.interfaces, proj, losses_, t1);
+      sampled = kinematics_now();
+    }
 
     if (!std::isfinite(proj.vz_m_s) || !std::isfinite(proj.z_m)) {
       outcome = Outcome::kUnstable;
@@ -335,7 +345,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
   const double t_end = step * dt;
   internal::LedgerRow fin =
       internal::LedgerSampler::Direct(m_.plies, m_.interfaces, proj, losses_, dt);
-  record(fin, t_end);
+  record(fin, t_end, kinematics_now());
   TimeSeries series = std::move(recorder).Finish();
   series.values.insert(series.values.end(), row.begin(), row.end());
   result.series = std::move(series);

@@ -16,3 +16,6 @@ if(TARGET laminate-server AND TARGET laminate-worker)
     LAMINATE_WORKER_PATH="$<TARGET_FILE:laminate-worker>")
   add_dependencies(service_bench laminate-server laminate-worker)
 endif()
+
+add_executable(scaling_bench scaling_bench.cc)
+target_link_libraries(scaling_bench PRIVATE laminate_convert laminate_solver)

@@ -5,7 +5,11 @@
 #   free    a free 3.5 g sphere of the same size at 100 m/s
 # Prints node-steps per second (nodes x steps / loop time) as medians of
 # REPEATS runs, the two codes' runs interleaved so that both see the same
-# machine load, and their ratio; then the centre-deflection and sphere-velocity
+# machine load, and their ratio. LAMMPS runs twice per repeat: as shipped, and
+# with subnormals flushed to zero like laminate (MXCSR FTZ/DAZ set by a
+# preloaded constructor, ftz.so, built here), which is LAMMPS at its best on
+# this network: the free-sphere case otherwise spends most of its time on
+# subnormal arithmetic ahead of the wave. Then the centre-deflection and sphere-velocity
 # histories of the two codes compared (LAMMPS with its harmonic bond as timed,
 # and with the same bond slack in compression, like laminate's yarns).
 # Needs Debian's lammps (apt-get install lammps) and a built tree
@@ -22,37 +26,47 @@ work=$(mktemp -d)
 if [ "${KEEP:-0}" = 1 ]; then echo "peer_lammps: outputs in $work"; else trap 'rm -rf "$work"' EXIT; fi
 python3 bench/lammps/make_network.py "$work"
 cp bench/lammps/*.in "$work/"
+cat > "$work/ftz.c" <<'C'
+#include <xmmintrin.h>
+__attribute__((constructor)) static void flush_subnormals(void) { _mm_setcsr(_mm_getcsr() | 0x8040); }
+C
+cc -O2 -shared -fPIC -o "$work/ftz.so" "$work/ftz.c"
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 
-lmp_loop() {  # input file, bonds, output -> loop seconds
-  (cd "$work" && OMP_NUM_THREADS=1 lmp -in "$1" -var bonds "$2" -log none > "$3" 2>&1)
+lmp_loop() {  # input file, bonds, output [preload] -> loop seconds
+  (cd "$work" && OMP_NUM_THREADS=1 LD_PRELOAD="${4:-}" lmp -in "$1" -var bonds "$2" -log none > "$3" 2>&1)
   sed -n 's/^Loop time of \([0-9.e+-]*\) on 1 procs for 7500 steps.*/\1/p' "$work/$3"
 }
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END{print a[int((NR+1)/2)]}'; }
 
-declare -A t_lmp ns_ours
+declare -A t_lmp t_lmp_ftz ns_ours
 for case in indent free; do
   input=$([ $case = indent ] && echo indent.in || echo free_sphere.in)
   scene=$([ $case = indent ] && echo elastic || echo free)
-  l=() o=()
+  l=() lf=() o=()
   for r in $(seq "$repeats"); do
     l+=("$(lmp_loop "$input" harmonic "$case.harmonic.$r.out")")
+    lf+=("$(lmp_loop "$input" harmonic "$case.harmonic_ftz.$r.out" "$work/ftz.so")")
     o+=("$("$bench" --only "$scene" --repeats 1 | awk -v s="$scene" '$1 == s {print $4}')")
   done
   t_lmp[$case]=$(median "${l[@]}")
+  t_lmp_ftz[$case]=$(median "${lf[@]}")
   ns_ours[$case]=$(median "${o[@]}")
-  echo "$case: LAMMPS loop s: ${l[*]}; laminate ns/node-step: ${o[*]}"
+  echo "$case: LAMMPS loop s: ${l[*]}; LAMMPS+FTZ loop s: ${lf[*]}; laminate ns/node-step: ${o[*]}"
 done
 echo "load average after timing: $(cut -d' ' -f1-3 /proc/loadavg)"
-python3 - "${t_lmp[indent]}" "${ns_ours[indent]}" "${t_lmp[free]}" "${ns_ours[free]}" "$repeats" <<'PY'
+python3 - "${t_lmp[indent]}" "${t_lmp_ftz[indent]}" "${ns_ours[indent]}" \
+  "${t_lmp[free]}" "${t_lmp_ftz[free]}" "${ns_ours[free]}" "$repeats" <<'PY'
 import sys
-a = sys.argv[1:5]
-print(f"\ncase    LAMMPS node-steps/s  ns/node-step   laminate node-steps/s  ns/node-step   ratio   (medians of {sys.argv[5]}, one thread)")
-for case, t_lmp, ns in (("indent", float(a[0]), float(a[1])), ("free", float(a[2]), float(a[3]))):
-    atoms = 13431
-    lmp = atoms * 7500 / t_lmp
-    us = 1e9 / ns
-    print(f"{case:7s} {lmp:12.3g}        {1e9/lmp:8.2f}       {us:12.3g}          {ns:8.2f}     {us/lmp:5.2f}")
+a = [float(x) for x in sys.argv[1:7]]
+print(f"\n| case | LAMMPS node-steps/s (ns) | LAMMPS+FTZ node-steps/s (ns) | laminate node-steps/s (ns) "
+      f"| ratio to LAMMPS | ratio to LAMMPS+FTZ |  (medians of {sys.argv[7]}, one thread)")
+print("|---|---|---|---|---|---|")
+for case, t_lmp, t_ftz, ns in (("indent", *a[0:3]), ("free", *a[3:6])):
+    node_steps = 13431 * 7500
+    lmp, ftz, us = node_steps / t_lmp, node_steps / t_ftz, 1e9 / ns
+    print(f"| {case} | {lmp:.3g} ({1e9/lmp:.1f}) | {ftz:.3g} ({1e9/ftz:.1f}) | {us:.3g} ({ns:.2f}) "
+          f"| {us/lmp:.2f} | {us/ftz:.2f} |")
 PY
 
 echo

@@ -3,13 +3,12 @@
 // modules it enables; issue 5: the LAMMPS-equivalent network).
 //
 //   solver_bench [--repeats N] [--threads N] [--steps N] [--only SCENE]
-//                [--history FILE.csv] [--ftz]
+//                [--history FILE.csv] [--no-ftz]
 //
 // --only elastic|free|laminate runs one scene; --history writes its series
 // (every 50 steps: time, sphere z and velocity, contact force, centre
-// deflection) for bench/peer_lammps.sh; --ftz sets MXCSR's flush-to-zero and
-// denormals-are-zero bits before the run (one thread only: the pool's
-// workers keep the default).
+// deflection) for bench/peer_lammps.sh; --no-ftz runs with subnormal numbers
+// (SimulationOptions::flush_denormals off) to measure what flushing saves.
 //
 // Scenes:
 //   elastic_sheet   one elastic woven ply, no failure, 111 x 121 nodes (full),
@@ -27,8 +26,6 @@
 #include <fstream>
 #include <string>
 #include <vector>
-
-#include <xmmintrin.h>
 
 #include "solver/simulation.h"
 
@@ -97,6 +94,7 @@ struct Figures {
 };
 
 std::string g_history;  // --history
+bool g_flush = true;    // --no-ftz
 
 void WriteHistory(const TimeSeries& ts, const std::string& path) {
   std::ofstream out(path);
@@ -116,7 +114,10 @@ Figures Measure(const Scene& scene, int threads, int repeats) {
   std::vector<double> ns;
   Figures f{};
   for (int r = 0; r < repeats; ++r) {
-    auto sim = Simulation::Create(scene, {threads});
+    SimulationOptions opt;
+    opt.threads = threads;
+    opt.flush_denormals = g_flush;
+    auto sim = Simulation::Create(scene, opt);
     if (!sim.ok()) {
       std::fprintf(stderr, "%s\n", std::string(sim.status().message()).c_str());
       std::exit(2);
@@ -144,7 +145,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--steps") && i + 1 < argc) steps = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
     if (!std::strcmp(argv[i], "--history") && i + 1 < argc) g_history = argv[++i];
-    if (!std::strcmp(argv[i], "--ftz")) _mm_setcsr(_mm_getcsr() | 0x8040);  // FTZ | DAZ
+    if (!std::strcmp(argv[i], "--no-ftz")) g_flush = false;
   }
   std::printf("scene            nodes   steps  ns/node-step (median of %d)  node-steps/s\n", repeats);
   if (only == "elastic" || only == "free" || only == "laminate") {

@@ -122,6 +122,9 @@ void FillDefaults(v1::Scene* scene) {
   if (c->settle_tolerance_m_s() == 0) {
     c->set_settle_tolerance_m_s(scene_defaults::kSettleToleranceMS);
   }
+  if (!c->has_perforation_force_fraction()) {
+    c->set_perforation_force_fraction(scene_defaults::kPerforationForceFraction);
+  }
   if (!c->has_artificial_viscosity()) {
     c->set_artificial_viscosity(scene_defaults::kArtificialViscosity);
   }
@@ -371,6 +374,10 @@ void ValidateFields(const v1::Scene& s, const solver::SceneLimits& limits,
   e->Positive("controls.settle_window_s", c.settle_window_s());
   e->Positive("controls.settle_tolerance_m_s", c.settle_tolerance_m_s());
   e->Positive("controls.max_energy_residual", c.max_energy_residual());
+  if (e->NonNegative("controls.perforation_force_fraction", c.perforation_force_fraction()) &&
+      c.perforation_force_fraction() >= 1.0) {
+    e->Add("controls.perforation_force_fraction", "must be < 1 (a fraction of the peak force)");
+  }
   if (e->NonNegative("controls.artificial_viscosity", c.artificial_viscosity()) &&
       c.artificial_viscosity() > 1.0) {
     e->Add("controls.artificial_viscosity", "must be <= 1 (a fraction of rho c L)");
@@ -526,6 +533,7 @@ solver::Scene Build(const v1::Scene& s) {
   out.controls.perforation_quiet_time_s = c.perforation_quiet_time_s();
   out.controls.settle_window_s = c.settle_window_s();
   out.controls.settle_tolerance_m_s = c.settle_tolerance_m_s();
+  out.controls.perforation_force_fraction = c.perforation_force_fraction();
   out.controls.max_energy_residual = c.max_energy_residual();
   out.controls.artificial_viscosity = c.artificial_viscosity();
   out.controls.progress_interval_s = c.progress_interval_s();

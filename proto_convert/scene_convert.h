@@ -28,6 +28,7 @@ inline constexpr uint32_t kSeriesRows = 1000;
 inline constexpr double kPerforationQuietTimeS = 20e-6;
 inline constexpr double kSettleWindowS = 50e-6;
 inline constexpr double kSettleToleranceMS = 0.05;
+inline constexpr double kPerforationForceFraction = 0.02;
 }  // namespace scene_defaults
 
 // Highest impact speed accepted (m/s); far above any ballistic case.

@@ -3,6 +3,7 @@
 # commands, by .ci/run and by docker/Dockerfile, so they can never disagree.
 #   scripts/install-deps.sh          build + test + run dependencies
 #   scripts/install-deps.sh --slurm  also the single-node Slurm used by the scale-out tests
+#   scripts/install-deps.sh --bench  also the peer code and profiler of bench/perf_report.sh
 set -euo pipefail
 
 packages=(
@@ -21,6 +22,9 @@ packages=(
 )
 if [[ "${1:-}" == "--slurm" ]]; then
   packages+=(slurmctld slurmd slurm-client munge)
+fi
+if [[ "${1:-}" == "--bench" ]]; then
+  packages+=(lammps valgrind)
 fi
 
 missing=()

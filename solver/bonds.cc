@@ -32,8 +32,8 @@ void BondStage::Rows(std::vector<PlyState>& plies, BondedInterface& bi, int j0, 
   double* __restrict bvx = b.vx.data();
   double* __restrict bvy = b.vy.data();
   double* __restrict bvz = b.vz.data();
-  const double* __restrict ma = a.mass.data();
-  const double* __restrict mb = b.mass.data();
+  const double* __restrict wa = bi.merge_wa.data();
+  const double* __restrict wb = bi.merge_wb.data();
   double* __restrict bonded = bi.bonded.data();
   for (int j = j0; j < j1; ++j) {
     int broke = 0;
@@ -47,8 +47,7 @@ void BondStage::Rows(std::vector<PlyState>& plies, BondedInterface& bi, int j0, 
       const bool merge = is_bonded && !breaks;
       broke |= static_cast<int>(breaks);
       bonded[n] = merge ? 1.0 : 0.0;
-      const double w = ma[n] + mb[n];
-      const double ca = ma[n] / w, cb = mb[n] / w;
+      const double ca = wa[n], cb = wb[n];
       const double x = ca * ax[n] + cb * bx[n];
       const double y = ca * ay[n] + cb * by[n];
       const double z = ca * az[n] + cb * bz[n];
@@ -107,6 +106,19 @@ BondStepResult BondStage::Apply(
     ThreadPool& pool, std::vector<PlyState>& plies, BondedInterface& bi,
     const std::vector<const std::vector<VelocityCorrection>*>& corrections) {
   bi.merge_lost_j += CorrectionLoss(plies, bi, corrections);
+  const size_t pairs = static_cast<size_t>(plies[bi.upper].nodes());
+  if (bi.merge_wa.size() != pairs) {
+    // The same two divisions the merge did per step: the same bits.
+    const auto& ma = plies[bi.upper].mass;
+    const auto& mb = plies[bi.upper + 1].mass;
+    bi.merge_wa.resize(pairs);
+    bi.merge_wb.resize(pairs);
+    for (size_t n = 0; n < pairs; ++n) {
+      const double w = ma[n] + mb[n];
+      bi.merge_wa[n] = ma[n] / w;
+      bi.merge_wb[n] = mb[n] / w;
+    }
+  }
   const int ny = plies[bi.upper].ny;
   const int tasks = (ny + rows_per_task_ - 1) / rows_per_task_;
   pool.ParallelFor(tasks, [&](int t) {

@@ -102,6 +102,10 @@ struct BondedInterface {
   // 1.0 while bonded, 0.0 after (a double, so the merge pass vectorises).
   std::vector<double> bonded;
   std::vector<double> bond_area_m2;  // L^2 x node weight
+  // Merge weights m_a / (m_a + m_b) and m_b / (m_a + m_b) per node pair:
+  // constant, so computed once (BondStage) instead of two divisions per pair
+  // per step.
+  std::vector<double> merge_wa, merge_wb;
   double merge_lost_j = 0;              // modelled part, so far
   std::vector<uint8_t> row_new_debond;
   std::vector<int32_t> debonded_nodes;  // debonded (or never bonded) distal nodes

@@ -85,6 +85,13 @@ struct Controls {
   std::vector<double> snapshot_times_s;
   ZenerUpdate zener_update = ZenerUpdate::kBackwardEuler;
   double perforation_quiet_time_s = 20e-6;
+  // After the first failure the run also ends (PERFORATED) when the contact
+  // force on the projectile, in 5 us means, has stayed below this fraction of
+  // its largest 5 us mean for perforation_quiet_time_s: the projectile is
+  // through and only drags loose material (see simulation.cc). 0: off (only
+  // "no node touched it for perforation_quiet_time_s"). The proto default is
+  // the same (proto_convert/scene_convert.h).
+  double perforation_force_fraction = 0.02;
   double settle_window_s = 50e-6;
   double settle_tolerance_m_s = 0.05;
   double max_energy_residual = 0.05;

@@ -12,6 +12,7 @@
 #include "solver/bonds.h"
 #include "solver/builder.h"
 #include "solver/energy_ledger.h"
+#include "solver/flush_denormals.h"
 #include "solver/ply_contact.h"
 #include "solver/ply_update.h"
 #include "solver/series_recorder.h"
@@ -38,7 +39,8 @@ const std::vector<std::string>& SeriesColumns() {
 class SimulationImpl : public Simulation {
  public:
   SimulationImpl(const Scene& scene, Model model, const SimulationOptions& opt)
-      : scene_(scene), m_(std::move(model)), pool_(std::max(1, opt.threads)),
+      : scene_(scene), m_(std::move(model)), flush_denormals_(opt.flush_denormals),
+        pool_(std::max(1, opt.threads), opt.flush_denormals),
         bonds_(scene.model.bond_break_both_directions, 8) {
     updater_.Init(&m_.plies, pool_.threads());
     if (opt.without_projectile) {
@@ -73,6 +75,7 @@ class SimulationImpl : public Simulation {
 
   Scene scene_;
   Model m_;
+  bool flush_denormals_;
   internal::ThreadPool pool_;
   internal::PlyUpdater updater_;
   internal::SphereContact contact_;
@@ -151,6 +154,7 @@ void SimulationImpl::TakeSnapshot(double t, RunResult& r) const {
 
 RunResult SimulationImpl::Run(Observer* observer) {
   const auto wall0 = std::chrono::steady_clock::now();
+  const internal::ScopedFlushDenormals flush(flush_denormals_);
   RunResult result;
   Summary& sum = result.summary;
   const Controls& ctl = scene_.controls;
@@ -179,6 +183,12 @@ RunResult SimulationImpl::Run(Observer* observer) {
   const int64_t quiet_steps = std::max<int64_t>(1, std::llround(ctl.perforation_quiet_time_s / dt));
   const int64_t settle_steps = std::max<int64_t>(1, std::llround(ctl.settle_window_s / dt));
   int64_t last_touch = 0;
+  // The drag rule (Controls::perforation_force_fraction): the contact impulse
+  // in blocks of a quarter of the quiet time, the largest block mean so far,
+  // and how many blocks in a row stayed below the fraction of it.
+  const int64_t block_steps = std::max<int64_t>(1, (quiet_steps + 3) / 4);
+  double block_impulse = 0, peak_block_impulse = 0;
+  int64_t low_blocks = 0;
   int64_t next_settle_check = settle_steps;
   double settle_v = v0;
   double impulse_acc = 0, impulse_t0 = 0;
@@ -236,6 +246,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
     losses_.external_j += c.external_work_j;
     impulse_acc += c.impulse_n_s;
     if (c.touching > 0) last_touch = step;
+    block_impulse += std::abs(c.impulse_n_s);
     // 4. Bonds, 5. inter-ply contact.
     for (size_t k = 0; k < m_.interfaces.size(); ++k) {
       auto& bi = m_.interfaces[k];
@@ -295,6 +306,21 @@ RunResult SimulationImpl::Run(Observer* observer) {
       outcome = Outcome::kPerforated;
       reason = absl::StrFormat("perforated: no node touched the projectile for %.3g s", quiet_steps * dt);
       stop = true;
+    }
+    if ((step + 1) % block_steps == 0) {
+      peak_block_impulse = std::max(peak_block_impulse, block_impulse);
+      const bool low = block_impulse < ctl.perforation_force_fraction * peak_block_impulse;
+      low_blocks = low ? low_blocks + 1 : 0;
+      block_impulse = 0;
+      if (!stop && failed > 0 && low_blocks * block_steps >= quiet_steps &&
+          proj.z_m > m_.projectile.radius_m) {
+        outcome = Outcome::kPerforated;
+        reason = absl::StrFormat(
+            "perforated: contact force below %.3g of its peak for %.3g s (only loose material "
+            "dragged)",
+            ctl.perforation_force_fraction, low_blocks * block_steps * dt);
+        stop = true;
+      }
     }
     if (!stop && step + 1 >= next_settle_check) {
       if (failed > 0 && std::abs(proj.vz_m_s - settle_v) < ctl.settle_tolerance_m_s &&

@@ -26,6 +26,9 @@ struct SimulationOptions {
       initial_velocity;
   // Leave the projectile out altogether (free vibration of the target).
   bool without_projectile = false;
+  // Flush subnormal numbers to zero on every thread of the run (MXCSR FTZ and
+  // DAZ on x86; solver/flush_denormals.h). Off only to measure what it saves.
+  bool flush_denormals = true;
 };
 
 class Simulation {

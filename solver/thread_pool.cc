@@ -1,5 +1,7 @@
 #include "solver/thread_pool.h"
 
+#include "solver/flush_denormals.h"
+
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -13,8 +15,9 @@ inline void CpuRelax() {
 }
 }  // namespace
 
-ThreadPool::ThreadPool(int threads) {
-  for (int i = 1; i < threads; ++i) workers_.emplace_back([this] { WorkerLoop(); });
+ThreadPool::ThreadPool(int threads, bool flush_denormals) {
+  for (int i = 1; i < threads; ++i)
+    workers_.emplace_back([this, flush_denormals] { WorkerLoop(flush_denormals); });
 }
 
 ThreadPool::~ThreadPool() {
@@ -54,7 +57,8 @@ void ThreadPool::ParallelFor(int count, const std::function<void(int)>& fn) {
   while (done_.load(std::memory_order_acquire) < count) CpuRelax();
 }
 
-void ThreadPool::WorkerLoop() {
+void ThreadPool::WorkerLoop(bool flush_denormals) {
+  const ScopedFlushDenormals flush(flush_denormals);
   uint32_t seen = call_.load(std::memory_order_acquire);
   for (;;) {
     // Spin a little (steps come every few tens of microseconds), then sleep.

@@ -23,7 +23,9 @@ namespace laminate::solver::internal {
 
 class ThreadPool {
  public:
-  explicit ThreadPool(int threads);
+  // flush_denormals: the workers run with subnormals flushed to zero
+  // (solver/flush_denormals.h), like the caller's thread during a run.
+  explicit ThreadPool(int threads, bool flush_denormals = false);
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;
@@ -33,7 +35,7 @@ class ThreadPool {
   void ParallelFor(int count, const std::function<void(int)>& fn);
 
  private:
-  void WorkerLoop();
+  void WorkerLoop(bool flush_denormals);
   void Drain(uint32_t call);
 
   std::vector<std::thread> workers_;

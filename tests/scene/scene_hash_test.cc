@@ -26,6 +26,8 @@ TEST(NormalizedSceneTest, FillsDefaults) {
   EXPECT_EQ(n.model().bond_break_factor(), 1.0);
   EXPECT_TRUE(n.controls().has_artificial_viscosity());
   EXPECT_EQ(n.controls().artificial_viscosity(), 0.06);
+  EXPECT_TRUE(n.controls().has_perforation_force_fraction());
+  EXPECT_EQ(n.controls().perforation_force_fraction(), 0.02);
 }
 
 // artificial_viscosity is a proto3 `optional`: unset means the default, an
@@ -40,6 +42,14 @@ TEST(NormalizedSceneTest, ExplicitZeroOfAnOptionalFieldIsKept) {
   v1::Scene explicit_default = testing::SpectraScene();
   explicit_default.mutable_controls()->set_artificial_viscosity(0.06);
   EXPECT_EQ(SceneHash(explicit_default), SceneHash(testing::SpectraScene()));
+  // The drag rule likewise: 0 switches it off, unset is 0.02.
+  v1::Scene no_drag = testing::SpectraScene();
+  no_drag.mutable_controls()->set_perforation_force_fraction(0);
+  EXPECT_EQ(NormalizedScene(no_drag).controls().perforation_force_fraction(), 0);
+  EXPECT_NE(SceneHash(no_drag), SceneHash(testing::SpectraScene()));
+  v1::Scene drag_default = testing::SpectraScene();
+  drag_default.mutable_controls()->set_perforation_force_fraction(0.02);
+  EXPECT_EQ(SceneHash(drag_default), SceneHash(testing::SpectraScene()));
 }
 
 TEST(NormalizedSceneTest, IsIdempotent) {
@@ -61,6 +71,7 @@ TEST(NormalizedSceneTest, ExplicitDefaultsEqualOmittedFields) {
   c->set_settle_tolerance_m_s(0.05);
   c->set_max_energy_residual(0.05);
   c->set_artificial_viscosity(0.06);
+  c->set_perforation_force_fraction(0.02);
   explicit_defaults.mutable_model()->set_bond_break_factor(1);
   EXPECT_TRUE(MessageDifferencer::Equals(NormalizedScene(omitted),
                                          NormalizedScene(explicit_defaults)));

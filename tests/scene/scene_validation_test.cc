@@ -285,6 +285,12 @@ std::vector<Rule> Rules() {
       {"MaxEnergyResidualNegative",
        [](v1::Scene* s) { s->mutable_controls()->set_max_energy_residual(-0.1); },
        "controls.max_energy_residual: must be > 0"},
+      {"PerforationForceFractionNegative",
+       [](v1::Scene* s) { s->mutable_controls()->set_perforation_force_fraction(-0.1); },
+       "controls.perforation_force_fraction: must be >= 0"},
+      {"PerforationForceFractionOne",
+       [](v1::Scene* s) { s->mutable_controls()->set_perforation_force_fraction(1.0); },
+       "controls.perforation_force_fraction: must be < 1"},
       {"ArtificialViscosityNegative",
        [](v1::Scene* s) { s->mutable_controls()->set_artificial_viscosity(-0.1); },
        "controls.artificial_viscosity: must be >= 0"},
@@ -357,6 +363,7 @@ TEST(SceneFromProtoTest, FillsDocumentedDefaults) {
   EXPECT_EQ(s->controls.max_energy_residual, 0.05);
   EXPECT_EQ(s->controls.progress_interval_s, 0);
   EXPECT_EQ(s->controls.artificial_viscosity, 0.06);
+  EXPECT_EQ(s->controls.perforation_force_fraction, 0.02);
   EXPECT_EQ(s->model.bond_break_factor, 1.0);
   EXPECT_FALSE(s->model.bond_break_both_directions);
 }
@@ -514,7 +521,7 @@ TEST(SceneProtoFieldsTest, EveryFieldIsHandledByTheConversion) {
   EXPECT_EQ(v1::Target::descriptor()->field_count(), 3);
   EXPECT_EQ(v1::Projectile::descriptor()->field_count(), 4);
   EXPECT_EQ(v1::ModelOptions::descriptor()->field_count(), 3);
-  EXPECT_EQ(v1::SolverControls::descriptor()->field_count(), 13);
+  EXPECT_EQ(v1::SolverControls::descriptor()->field_count(), 14);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Determinism: the published scene (150 m/s, 150 us: fibres fail and bonds
 // break) gives bit-identical summaries, series and snapshots with 1, 2 and 3
-// threads, and from run to run. Cost: 4 quarter runs of 150 us, ~4 s.
+// threads, and from run to run; flushing subnormals changes no bit. Cost: 8
+// quarter runs of 150 us, ~8 s.
 #include <cstdio>
 #include <cstring>
 
@@ -92,6 +93,26 @@ TEST(DeterminismTest, ThreadsAndRepeatsAreBitIdentical) {
     const RunResult r = run(threads);
     EXPECT_EQ(r.summary.threads, threads);
     ExpectSameResult(one, r, std::to_string(threads) + " threads vs 1");
+  }
+}
+
+// Flushing subnormals to zero (SimulationOptions::flush_denormals, the
+// default) is claimed to change no figure of a run: the values it flushes are
+// below 2.2e-308 m or m/s ahead of the wave. Checked on the same run to every
+// bit, with 1 and 2 threads.
+TEST(DeterminismTest, FlushingSubnormalsChangesNoResult) {
+  Scene s = PublishedScene(150.0);
+  s.controls.end_time_s = 150e-6;
+  s.controls.snapshot_times_s = {100e-6};
+  for (int threads : {1, 2}) {
+    SimulationOptions o;
+    o.threads = threads;
+    o.flush_denormals = false;
+    const RunResult kept = testing::RunScene(s, o);
+    o.flush_denormals = true;
+    const RunResult flushed = testing::RunScene(s, o);
+    EXPECT_GT(flushed.summary.failed_elements, 0);
+    ExpectSameResult(kept, flushed, "flushed vs kept subnormals, " + std::to_string(threads) + " threads");
   }
 }
 

@@ -3,10 +3,12 @@
 // target; well above it, it perforates with 0 < residual < impact velocity;
 // the residual velocity rises with the impact velocity; no run that is not
 // UNSTABLE has non-finite numbers. Default controls (a user's run).
-// Cost: 5 quarter runs, ~12 s.
+// Cost: 7 quarter runs, ~14 s.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <string>
 
 #include "gtest/gtest.h"
 #include "tests/solver/scenes.h"
@@ -78,6 +80,43 @@ TEST(OutcomeTest, WellAboveBallisticLimitPerforated) {
   EXPECT_LT(s.residual_velocity_m_s, 400.0);
   EXPECT_GT(s.failed_elements, 0);
   ExpectFinite(r, 400.0);
+}
+
+// The drag rule (Controls::perforation_force_fraction, default 0.02): after
+// perforation the run ends once the contact force has stayed below 2 % of its
+// peak for the quiet time, instead of when no node touches the sphere any
+// more. It must end earlier than that long run, with the contact force of its
+// last quiet time really small, and a residual at or above the long run's
+// (the loose material dragged later only slows the sphere): at 150 m/s
+// measured 122.05 against 120.97 m/s (BENCHMARKS.md).
+TEST(OutcomeTest, DragRuleEndsWhenOnlyLooseMaterialIsDragged) {
+  const RunResult& drag = PublishedRun(150.0);
+  Scene s = PublishedScene(150.0);
+  s.controls.perforation_force_fraction = 0;
+  const RunResult lng = RunScene(s);
+  const Summary &d = drag.summary, &l = lng.summary;
+  std::printf("[outcome] 150 m/s drag rule: %s at %.1f us, V_r %.3f m/s; rule off: %s at %.1f us, "
+              "V_r %.3f m/s\n",
+              d.stop_reason.c_str(), d.end_time_s * 1e6, d.residual_velocity_m_s,
+              l.stop_reason.c_str(), l.end_time_s * 1e6, l.residual_velocity_m_s);
+  ASSERT_EQ(d.outcome, Outcome::kPerforated);
+  ASSERT_EQ(l.outcome, Outcome::kPerforated);
+  EXPECT_NE(d.stop_reason.find("contact force below"), std::string::npos) << d.stop_reason;
+  EXPECT_LT(d.end_time_s, l.end_time_s);
+  EXPECT_GE(d.residual_velocity_m_s, l.residual_velocity_m_s);
+  EXPECT_LT(d.residual_velocity_m_s - l.residual_velocity_m_s, 0.02 * 150.0);
+  // The series' contact force over the last quiet time against its peak.
+  const TimeSeries& ts = drag.series;
+  const int tc = ts.Column("time_s"), fc = ts.Column("contact_force_n");
+  double peak = 0, tail = 0;
+  int tail_rows = 0;
+  for (size_t r = 0; r < ts.rows(); ++r) {
+    const double f = std::abs(ts.at(r, fc));
+    peak = std::max(peak, f);
+    if (ts.at(r, tc) >= d.end_time_s - s.controls.perforation_quiet_time_s) tail += f, ++tail_rows;
+  }
+  ASSERT_GT(tail_rows, 0);
+  EXPECT_LT(tail / tail_rows, 0.03 * peak) << "peak " << peak << " N";
 }
 
 TEST(OutcomeTest, ResidualRisesWithImpactVelocity) {

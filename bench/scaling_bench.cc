@@ -1,0 +1,377 @@
+// Solver scaling and overhead figures of the performance issue, one mode per
+// question; every mode prints a table (bench/perf_report.sh runs them all).
+//
+//   scaling_bench settle SCENE.json [--velocities 100,120] [--repeats N]
+//       the drag stop rule (Controls::perforation_force_fraction) against the
+//       long run (the rule off): residual velocity, simulated and wall time
+//   scaling_bench ftz SCENE.json [--repeats N]
+//       subnormals flushed or not: the summary's figures to 17 digits, the
+//       series' bits, wall time (interleaved runs, medians)
+//   scaling_bench large SCENE.json [--element M] [--size M] [--steps N]
+//       [--threads 1,2] [--repeats N]
+//       the scene as a full model on a size x size target with the given
+//       element length (default 0.25 mm on 250 mm: 2 plies x 1001^2 nodes),
+//       N steps: memory per node (peak RSS / nodes), wall per step for each
+//       thread count, speed-up, and a hash of the series and summary (equal
+//       for any thread count)
+//   scaling_bench growth SCENE.json [--time S]
+//       time per run to a fixed simulated time against node count at 1 mm
+//       (target 1/2, 1, 2 x the scene's in each direction) and against
+//       element length on the scene's target (2, 1, 0.5 mm); fitted exponents
+//   scaling_bench contact SCENE.json [--scale S] [--steps N]
+//       the scene on an S x S larger target (in each direction), N steps; run
+//       under callgrind: the sphere-contact functions' instructions per step
+//       must not depend on S (bench/perf_report.sh)
+//   scaling_bench output SCENE.json [--time S] [--repeats N]
+//       the default output (series rows, snapshots) against none (2 rows, no
+//       snapshots), interleaved runs, medians
+//
+// Wall times are medians of interleaved repeats; on a shared machine read
+// them beside the load average (printed).
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "proto_convert/scene_convert.h"
+#include "proto_convert/scene_json.h"
+#include "solver/simulation.h"
+
+namespace {
+
+using laminate::solver::RunResult;
+using laminate::solver::Scene;
+using laminate::solver::Simulation;
+using laminate::solver::SimulationOptions;
+using laminate::solver::Symmetry;
+
+[[noreturn]] void Die(const std::string& m) {
+  std::fprintf(stderr, "scaling_bench: %s\n", m.c_str());
+  std::exit(2);
+}
+
+Scene LoadScene(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) Die("cannot read " + path);
+  std::stringstream buf;
+  buf << f.rdbuf();
+  auto proto = laminate::convert::SceneFromJson(buf.str(), path);
+  if (!proto.ok()) Die(std::string(proto.status().message()));
+  auto scene = laminate::convert::SceneFromProto(*proto);
+  if (!scene.ok()) Die(std::string(scene.status().message()));
+  return *scene;
+}
+
+struct Run {
+  RunResult result;
+  double wall_s = 0;
+};
+
+Run RunScene(const Scene& scene, int threads = 1, bool flush = true) {
+  SimulationOptions opt;
+  opt.threads = threads;
+  opt.flush_denormals = flush;
+  auto sim = Simulation::Create(scene, opt);
+  if (!sim.ok()) Die(std::string(sim.status().message()));
+  Run r;
+  r.result = (*sim)->Run(nullptr);
+  r.wall_s = r.result.summary.wall_time_s;
+  return r;
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+std::string LoadAverage() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  f >> a >> b >> c;
+  return a + " " + b + " " + c;
+}
+
+double PeakRssMiB() {
+  std::ifstream f("/proc/self/status");
+  for (std::string line; std::getline(f, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::atof(line.c_str() + 6) / 1024.0;
+  return 0;
+}
+
+uint64_t Fnv(uint64_t h, const void* p, size_t n) {
+  const auto* b = static_cast<const unsigned char*>(p);
+  for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  return h;
+}
+
+// Every bit of the series and of the summary's figures.
+uint64_t ResultHash(const RunResult& r) {
+  uint64_t h = 1469598103934665603ull;
+  h = Fnv(h, r.series.values.data(), r.series.values.size() * sizeof(double));
+  const auto& s = r.summary;
+  const double f[] = {s.residual_velocity_m_s, s.energy_absorbed_j, s.max_deflection_m,
+                      s.failed_elements,       s.delaminated_area_m2, s.energy_residual,
+                      static_cast<double>(s.steps)};
+  return Fnv(h, f, sizeof f);
+}
+
+std::vector<double> ParseList(const char* s) {
+  std::vector<double> v;
+  std::stringstream ss(s);
+  for (std::string t; std::getline(ss, t, ',');) v.push_back(std::stod(t));
+  return v;
+}
+
+// Least-squares slope of log(y) against log(x).
+double LogSlope(const std::vector<double>& x, const std::vector<double>& y) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const double n = static_cast<double>(x.size());
+  for (size_t i = 0; i < x.size(); ++i) {
+    const double a = std::log(x[i]), b = std::log(y[i]);
+    sx += a, sy += b, sxx += a * a, sxy += a * b;
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+struct Args {
+  std::string mode, scene;
+  std::vector<double> velocities = {100, 120};
+  std::vector<double> threads = {1, 2};
+  int repeats = 3;
+  int steps = 100;
+  double element = 0.25e-3, size = 0.25, time = 30e-6, scale = 1;
+};
+
+void Settle(const Args& a) {
+  const Scene base = LoadScene(a.scene);
+  std::printf("load average %s; drag rule fraction %.3g (0 = the long run), quiet time %.3g s\n",
+              LoadAverage().c_str(), base.controls.perforation_force_fraction,
+              base.controls.perforation_quiet_time_s);
+  std::printf("| V_i m/s | rule | outcome | V_r m/s | end us | steps | wall s (median of %d) |\n",
+              a.repeats);
+  std::printf("|---|---|---|---|---|---|---|\n");
+  for (double v : a.velocities) {
+    double vr[2] = {0, 0};
+    for (int rule = 0; rule < 2; ++rule) {
+      Scene s = base;
+      s.projectile.velocity_m_s = v;
+      if (rule == 1) s.controls.perforation_force_fraction = 0;
+      std::vector<double> walls;
+      Run r;
+      for (int k = 0; k < (rule == 0 ? a.repeats : 1); ++k) {
+        r = RunScene(s);
+        walls.push_back(r.wall_s);
+      }
+      const auto& m = r.result.summary;
+      vr[rule] = m.residual_velocity_m_s;
+      std::printf("| %.0f | %s | %s | %.2f | %.1f | %ld | %.3f |\n", v, rule == 0 ? "drag" : "long",
+                  laminate::solver::OutcomeName(m.outcome), m.residual_velocity_m_s,
+                  m.end_time_s * 1e6, static_cast<long>(m.steps), Median(walls));
+      if (rule == 0) std::printf("|   | (%s) | | | | | |\n", m.stop_reason.c_str());
+    }
+    std::printf("| %.0f | drag - long | | %+.2f | | | |\n", v, vr[0] - vr[1]);
+  }
+}
+
+void Ftz(const Args& a) {
+  Scene s = LoadScene(a.scene);
+  s.projectile.velocity_m_s = a.velocities[0];
+  std::printf("load average %s; %s at %.0f m/s, one thread\n", LoadAverage().c_str(),
+              a.scene.c_str(), a.velocities[0]);
+  std::vector<double> wall[2];
+  RunResult res[2];
+  for (int k = 0; k < a.repeats; ++k) {
+    for (int f = 0; f < 2; ++f) {
+      Run r = RunScene(s, 1, f == 1);
+      wall[f].push_back(r.wall_s);
+      if (k == 0) res[f] = std::move(r.result);
+    }
+  }
+  for (int f = 0; f < 2; ++f) {
+    const auto& m = res[f].summary;
+    std::printf("%-14s V_r %.17g m/s, E_abs %.17g J, max defl %.17g m, steps %ld, series hash "
+                "%016llx, wall %.3f s (median of %d)\n",
+                f ? "flushed" : "subnormals", m.residual_velocity_m_s, m.energy_absorbed_j,
+                m.max_deflection_m, static_cast<long>(m.steps),
+                static_cast<unsigned long long>(ResultHash(res[f])), Median(wall[f]), a.repeats);
+  }
+  size_t differ = 0;
+  double worst = 0;
+  const auto& x = res[0].series.values;
+  const auto& y = res[1].series.values;
+  for (size_t i = 0; i < std::min(x.size(), y.size()); ++i) {
+    if (x[i] != y[i]) ++differ;
+    worst = std::max(worst, std::abs(x[i] - y[i]) / std::max(std::abs(x[i]), 1e-300));
+  }
+  std::printf("series values that differ: %zu of %zu (largest relative difference %.3g); wall "
+              "flushed / subnormals = %.3f\n",
+              differ, x.size(), worst, Median(wall[1]) / Median(wall[0]));
+}
+
+void Large(const Args& a) {
+  Scene s = LoadScene(a.scene);
+  s.symmetry = Symmetry::kFull;
+  s.target.size_x_m = s.target.size_y_m = a.size;
+  for (auto& p : s.plies) p.element_length_m = a.element;
+  s.controls.snapshot_times_s.clear();
+  const double rss0 = PeakRssMiB();
+  // The step of this element length, then a fixed number of steps.
+  auto probe = Simulation::Create(s, {1});
+  if (!probe.ok()) Die(std::string(probe.status().message()));
+  const double rss_built = PeakRssMiB();
+  probe->reset();  // the runs below build their own
+  const auto est = laminate::solver::EstimateScene(s);
+  if (!est.ok()) Die(std::string(est.status().message()));
+  s.controls.end_time_s = a.steps * est->time_step_s;
+  std::printf("load average %s; %s as a full model, %.0f x %.0f mm, %.3g mm elements, %d steps\n",
+              LoadAverage().c_str(), a.scene.c_str(), a.size * 1e3, a.size * 1e3,
+              a.element * 1e3, a.steps);
+  std::printf("| threads | nodes | wall per step ms (median of %d) | ns per node-step | speed-up | "
+              "result hash |\n|---|---|---|---|---|---|\n",
+              a.repeats);
+  double base = 0;
+  long nodes = 0;
+  for (double t : a.threads) {
+    std::vector<double> w;
+    uint64_t h = 0;
+    for (int k = 0; k < a.repeats; ++k) {
+      Run r = RunScene(s, static_cast<int>(t));
+      nodes = r.result.summary.nodes;
+      w.push_back(r.wall_s / static_cast<double>(r.result.summary.steps));
+      h = ResultHash(r.result);
+    }
+    const double m = Median(w);
+    if (base == 0) base = m;
+    std::printf("| %.0f | %ld | %.3f | %.2f | %.2f | %016llx |\n", t, nodes, m * 1e3,
+                m * 1e9 / nodes, base / m, static_cast<unsigned long long>(h));
+  }
+  const double rss_run = PeakRssMiB();
+  std::printf("peak RSS: %.1f MiB before, %.1f MiB built, %.1f MiB after the runs; "
+              "(built - before) / nodes = %.0f bytes per node, peak / nodes = %.0f bytes per node\n",
+              rss0, rss_built, rss_run, (rss_built - rss0) * 1048576.0 / nodes,
+              rss_run * 1048576.0 / nodes);
+}
+
+void Growth(const Args& a) {
+  const Scene base = LoadScene(a.scene);
+  std::printf("load average %s; %s to %.3g s simulated (before any failure), one thread\n",
+              LoadAverage().c_str(), a.scene.c_str(), a.time);
+  auto one = [&](double fx, double h, std::vector<double>& n, std::vector<double>& t,
+                 std::vector<double>& hh) {
+    Scene s = base;
+    s.controls.end_time_s = a.time;
+    s.controls.snapshot_times_s.clear();
+    s.target.size_x_m *= fx, s.target.size_y_m *= fx;
+    for (auto& p : s.plies) p.element_length_m = h;
+    std::vector<double> w;
+    Run r;
+    for (int k = 0; k < a.repeats; ++k) {
+      r = RunScene(s);
+      w.push_back(r.wall_s);
+    }
+    const auto& m = r.result.summary;
+    n.push_back(static_cast<double>(m.nodes));
+    t.push_back(Median(w));
+    hh.push_back(h);
+    std::printf("| %.0f x %.0f mm | %.2f mm | %ld | %ld | %.3f | %.2f |\n", s.target.size_x_m * 1e3,
+                s.target.size_y_m * 1e3, h * 1e3, static_cast<long>(m.nodes),
+                static_cast<long>(m.steps), t.back(),
+                t.back() * 1e9 / (static_cast<double>(m.nodes) * static_cast<double>(m.steps)));
+  };
+  std::printf("| target | element | nodes | steps | wall s (median of %d) | ns per node-step |\n"
+              "|---|---|---|---|---|---|\n",
+              a.repeats);
+  std::vector<double> n1, t1, h1, n2, t2, h2;
+  for (double fx : {0.5, 1.0, 2.0}) one(fx, 1e-3, n1, t1, h1);
+  for (double h : {2e-3, 1e-3, 0.5e-3}) one(1.0, h, n2, t2, h2);
+  std::printf("fitted: time ~ nodes^%.2f at 1 mm (expected 1); time ~ h^%.2f on the fixed target "
+              "(expected -3: nodes ~ h^-2, steps ~ h^-1)\n",
+              LogSlope(n1, t1), LogSlope(h2, t2));
+}
+
+void Contact(const Args& a) {
+  Scene s = LoadScene(a.scene);
+  s.target.size_x_m *= a.scale, s.target.size_y_m *= a.scale;
+  s.controls.snapshot_times_s.clear();
+  const auto est = laminate::solver::EstimateScene(s);
+  if (!est.ok()) Die(std::string(est.status().message()));
+  s.controls.end_time_s = a.steps * est->time_step_s;
+  Run r = RunScene(s);
+  std::printf("contact: target x %.3g, %ld nodes, %ld steps, wall %.3f s, outcome %s\n", a.scale,
+              static_cast<long>(r.result.summary.nodes), static_cast<long>(r.result.summary.steps),
+              r.wall_s, laminate::solver::OutcomeName(r.result.summary.outcome));
+}
+
+void Output(const Args& a) {
+  Scene with = LoadScene(a.scene);
+  with.controls.end_time_s = a.time;
+  // The scene's snapshot times, or four spread over the run if none fall in it.
+  std::vector<double> snaps;
+  for (double t : with.controls.snapshot_times_s)
+    if (t <= a.time) snaps.push_back(t);
+  if (snaps.empty())
+    for (int k = 1; k <= 4; ++k) snaps.push_back(a.time * k / 5);
+  with.controls.snapshot_times_s = snaps;
+  Scene without = with;
+  without.controls.series_rows = 2;
+  without.controls.snapshot_times_s.clear();
+  std::vector<double> w[2];
+  long steps = 0;
+  for (int k = 0; k < a.repeats; ++k) {
+    for (int o = 0; o < 2; ++o) {
+      Run r = RunScene(o ? with : without);
+      w[o].push_back(r.wall_s);
+      steps = r.result.summary.steps;
+    }
+  }
+  std::printf("load average %s; %s to %.3g s (%ld steps), one thread\n", LoadAverage().c_str(),
+              a.scene.c_str(), a.time, steps);
+  std::printf("default output (%d series rows, %zu snapshots): %.4f s; none (2 rows, no "
+              "snapshots): %.4f s; output cost %.2f %% of the solve (medians of %d)\n",
+              with.controls.series_rows, snaps.size(), Median(w[1]), Median(w[0]),
+              100 * (Median(w[1]) - Median(w[0])) / Median(w[0]), a.repeats);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: %s settle|ftz|large|growth|contact|output SCENE.json [options]\n",
+                 argv[0]);
+    return 2;
+  }
+  a.mode = argv[1], a.scene = argv[2];
+  for (int i = 3; i < argc; ++i) {
+    const std::string k = argv[i];
+    if (i + 1 >= argc) Die("missing value for " + k);
+    const char* v = argv[++i];
+    if (k == "--velocities") a.velocities = ParseList(v);
+    else if (k == "--threads") a.threads = ParseList(v);
+    else if (k == "--repeats") a.repeats = std::atoi(v);
+    else if (k == "--steps") a.steps = std::atoi(v);
+    else if (k == "--element") a.element = std::atof(v);
+    else if (k == "--size") a.size = std::atof(v);
+    else if (k == "--time") a.time = std::atof(v);
+    else if (k == "--scale") a.scale = std::atof(v);
+    else Die("unknown option " + k);
+  }
+  if (a.mode == "settle") Settle(a);
+  else if (a.mode == "ftz") Ftz(a);
+  else if (a.mode == "large") Large(a);
+  else if (a.mode == "growth") Growth(a);
+  else if (a.mode == "contact") Contact(a);
+  else if (a.mode == "output") Output(a);
+  else Die("unknown mode " + a.mode);
+  return 0;
+}

@@ -46,7 +46,7 @@ section "The published scene to a settled residual (drag rule vs the long run)"
 $b/scaling_bench settle $scene --velocities 100,120 --repeats "$repeats"
 
 section "Output cost (series rows and snapshots)"
-$b/scaling_bench output $scene --time 100e-6 --repeats "$repeats"
+$b/scaling_bench output $scene --repeats "$repeats"
 
 section "Cost growth"
 $b/scaling_bench growth $scene --time 30e-6 --repeats 3

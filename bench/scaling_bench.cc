@@ -22,9 +22,11 @@
 //       the scene on an S x S larger target (in each direction), N steps; run
 //       under callgrind: the sphere-contact functions' instructions per step
 //       must not depend on S (bench/perf_report.sh)
-//   scaling_bench output SCENE.json [--time S] [--repeats N]
-//       the default output (series rows, snapshots) against none (2 rows, no
-//       snapshots), interleaved runs, medians
+//   scaling_bench output SCENE.json [--repeats N] [--variant both|with|without]
+//       the scene as a user runs it (automatic end, default series rows, its
+//       snapshots) against no output (2 rows, no snapshots; the ledger is
+//       still sampled every 50 steps for the stability check), interleaved
+//       runs, medians; with/without runs one of them once (for callgrind)
 //
 // Wall times are medians of interleaved repeats; on a shared machine read
 // them beside the load average (printed).
@@ -150,6 +152,7 @@ struct Args {
   int repeats = 3;
   int steps = 100;
   double element = 0.25e-3, size = 0.25, time = 30e-6, scale = 1;
+  std::string variant = "both";
 };
 
 void Settle(const Args& a) {
@@ -313,33 +316,36 @@ void Contact(const Args& a) {
 }
 
 void Output(const Args& a) {
+  // The scene as a user runs it: automatic end time (the stop rules end it),
+  // its default series rows and its snapshot times.
   Scene with = LoadScene(a.scene);
-  with.controls.end_time_s = a.time;
-  // The scene's snapshot times, or four spread over the run if none fall in it.
-  std::vector<double> snaps;
-  for (double t : with.controls.snapshot_times_s)
-    if (t <= a.time) snaps.push_back(t);
-  if (snaps.empty())
-    for (int k = 1; k <= 4; ++k) snaps.push_back(a.time * k / 5);
-  with.controls.snapshot_times_s = snaps;
+  with.projectile.velocity_m_s = a.velocities[0];
   Scene without = with;
   without.controls.series_rows = 2;
   without.controls.snapshot_times_s.clear();
+  const bool both = a.variant == "both";
   std::vector<double> w[2];
-  long steps = 0;
-  for (int k = 0; k < a.repeats; ++k) {
+  long steps[2] = {0, 0};
+  size_t rows[2] = {0, 0};
+  for (int k = 0; k < (both ? a.repeats : 1); ++k) {
     for (int o = 0; o < 2; ++o) {
+      if (!both && a.variant != (o ? "with" : "without")) continue;
       Run r = RunScene(o ? with : without);
       w[o].push_back(r.wall_s);
-      steps = r.result.summary.steps;
+      steps[o] = r.result.summary.steps;
+      rows[o] = r.result.series.rows();
     }
   }
-  std::printf("load average %s; %s to %.3g s (%ld steps), one thread\n", LoadAverage().c_str(),
-              a.scene.c_str(), a.time, steps);
-  std::printf("default output (%d series rows, %zu snapshots): %.4f s; none (2 rows, no "
-              "snapshots): %.4f s; output cost %.2f %% of the solve (medians of %d)\n",
-              with.controls.series_rows, snaps.size(), Median(w[1]), Median(w[0]),
-              100 * (Median(w[1]) - Median(w[0])) / Median(w[0]), a.repeats);
+  std::printf("load average %s; %s at %.0f m/s, one thread\n", LoadAverage().c_str(),
+              a.scene.c_str(), a.velocities[0]);
+  for (int o = 1; o >= 0; --o)
+    if (!w[o].empty())
+      std::printf("%s: %ld steps, %zu series rows, %zu snapshots, wall %.4f s (median of %zu)\n",
+                  o ? "default output" : "no output (2 rows, no snapshots)", steps[o], rows[o],
+                  (o ? with : without).controls.snapshot_times_s.size(), Median(w[o]), w[o].size());
+  if (both)
+    std::printf("output cost: %.2f %% of the solve\n",
+                100 * (Median(w[1]) - Median(w[0])) / Median(w[0]));
 }
 
 }  // namespace
@@ -364,6 +370,7 @@ int main(int argc, char** argv) {
     else if (k == "--size") a.size = std::atof(v);
     else if (k == "--time") a.time = std::atof(v);
     else if (k == "--scale") a.scale = std::atof(v);
+    else if (k == "--variant") a.variant = v;
     else Die("unknown option " + k);
   }
   if (a.mode == "settle") Settle(a);

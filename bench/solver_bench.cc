@@ -19,6 +19,8 @@
 //                   100 m/s (the LAMMPS peer's second case)
 //   laminate        the published scene (two bonded Zener plies with failure,
 //                   both contacts), quarter model, default step
+#include <time.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -89,6 +91,7 @@ Scene Laminate(int steps) {
 
 struct Figures {
   double ns_per_node_step;
+  double cpu_ns_per_node_step;  // process CPU time: less sensitive to a shared machine
   double wall_s;
   long nodes, steps;
 };
@@ -110,8 +113,14 @@ void WriteHistory(const TimeSeries& ts, const std::string& path) {
   }
 }
 
+double CpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
 Figures Measure(const Scene& scene, int threads, int repeats) {
-  std::vector<double> ns;
+  std::vector<double> ns, cpu;
   Figures f{};
   for (int r = 0; r < repeats; ++r) {
     SimulationOptions opt;
@@ -122,15 +131,20 @@ Figures Measure(const Scene& scene, int threads, int repeats) {
       std::fprintf(stderr, "%s\n", std::string(sim.status().message()).c_str());
       std::exit(2);
     }
+    const double cpu0 = CpuSeconds();
     RunResult res = (*sim)->Run(nullptr);
+    const double cpu_s = CpuSeconds() - cpu0;
     if (r == 0 && !g_history.empty()) WriteHistory(res.series, g_history);
     const auto& s = res.summary;
     f.nodes = s.nodes, f.steps = s.steps;
     ns.push_back(s.wall_time_s * 1e9 / (double(s.nodes) * double(s.steps)));
+    cpu.push_back(cpu_s * 1e9 / (double(s.nodes) * double(s.steps)));
     f.wall_s = s.wall_time_s;
   }
   std::sort(ns.begin(), ns.end());
+  std::sort(cpu.begin(), cpu.end());
   f.ns_per_node_step = ns[ns.size() / 2];
+  f.cpu_ns_per_node_step = cpu[cpu.size() / 2];
   return f;
 }
 
@@ -147,23 +161,24 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--history") && i + 1 < argc) g_history = argv[++i];
     if (!std::strcmp(argv[i], "--no-ftz")) g_flush = false;
   }
-  std::printf("scene            nodes   steps  ns/node-step (median of %d)  node-steps/s\n", repeats);
+  std::printf("scene            nodes   steps  ns/node-step (median of %d)  node-steps/s  CPU ns/node-step\n", repeats);
   if (only == "elastic" || only == "free" || only == "laminate") {
     const Scene scene = only == "laminate" ? Laminate(steps) : ElasticSheet(steps, only == "free");
     const Figures f = Measure(scene, threads, repeats);
-    std::printf("%-14s %7ld %7ld  %8.2f                     %.3g\n", only.c_str(), f.nodes, f.steps,
-                f.ns_per_node_step, 1e9 / f.ns_per_node_step);
+    std::printf("%-14s %7ld %7ld  %8.2f                     %.3g  %8.2f\n", only.c_str(), f.nodes,
+                f.steps, f.ns_per_node_step, 1e9 / f.ns_per_node_step, f.cpu_ns_per_node_step);
     return 0;
   }
   const Figures e = Measure(ElasticSheet(steps), threads, repeats);
-  std::printf("elastic_sheet  %7ld %7ld  %8.2f                     %.3g\n", e.nodes, e.steps,
-              e.ns_per_node_step, 1e9 / e.ns_per_node_step);
+  std::printf("elastic_sheet  %7ld %7ld  %8.2f                     %.3g  %8.2f\n", e.nodes, e.steps,
+              e.ns_per_node_step, 1e9 / e.ns_per_node_step, e.cpu_ns_per_node_step);
   // Up to the first fibre failure (~125 us at 100 m/s): the laminate's
   // modules all run, none of the post-failure clean-up dominates.
   const Figures l = Measure(Laminate(steps), threads, repeats);
-  std::printf("laminate       %7ld %7ld  %8.2f                     %.3g\n", l.nodes, l.steps,
-              l.ns_per_node_step, 1e9 / l.ns_per_node_step);
-  std::printf("laminate / elastic_sheet cost per node-step: %.2f\n",
-              l.ns_per_node_step / e.ns_per_node_step);
+  std::printf("laminate       %7ld %7ld  %8.2f                     %.3g  %8.2f\n", l.nodes, l.steps,
+              l.ns_per_node_step, 1e9 / l.ns_per_node_step, l.cpu_ns_per_node_step);
+  std::printf("laminate / elastic_sheet cost per node-step: %.2f (wall), %.2f (CPU)\n",
+              l.ns_per_node_step / e.ns_per_node_step,
+              l.cpu_ns_per_node_step / e.cpu_ns_per_node_step);
   return 0;
 }

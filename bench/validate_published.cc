@@ -77,6 +77,10 @@ const Reading kReadings[] = {
      [](Scene& s) { s.model.sphere_contacts_impact_ply_only = true; }},
     {"example_bond_x2", "example, bond strength x2 (168 MPa)",
      [](Scene& s) { for (auto& i : s.interfaces) i.bond_strength_pa *= 2; }},
+    {"example_long_stop",
+     "example with the drag stop rule off (perforation_force_fraction 0): the run ends when no "
+     "node has touched the sphere for 20 us",
+     [](Scene& s) { s.controls.perforation_force_fraction = 0; }},
     {"example_strength_x1.25", "example, fibre strength x1.25 (9.4 GPa)", [](Scene& s) {
        s.materials[s.plies[0].fibre_material].strength_pa *= 1.25;
      }},

@@ -31,6 +31,7 @@
 // Wall times are medians of interleaved repeats; on a shared machine read
 // them beside the load average (printed).
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -77,7 +78,14 @@ Scene LoadScene(const std::string& path) {
 struct Run {
   RunResult result;
   double wall_s = 0;
+  double cpu_s = 0;  // process CPU time of the run (all threads)
 };
+
+double CpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 Run RunScene(const Scene& scene, int threads = 1, bool flush = true) {
   SimulationOptions opt;
@@ -86,7 +94,9 @@ Run RunScene(const Scene& scene, int threads = 1, bool flush = true) {
   auto sim = Simulation::Create(scene, opt);
   if (!sim.ok()) Die(std::string(sim.status().message()));
   Run r;
+  const double cpu0 = CpuSeconds();
   r.result = (*sim)->Run(nullptr);
+  r.cpu_s = CpuSeconds() - cpu0;
   r.wall_s = r.result.summary.wall_time_s;
   return r;
 }
@@ -160,29 +170,31 @@ void Settle(const Args& a) {
   std::printf("load average %s; drag rule fraction %.3g (0 = the long run), quiet time %.3g s\n",
               LoadAverage().c_str(), base.controls.perforation_force_fraction,
               base.controls.perforation_quiet_time_s);
-  std::printf("| V_i m/s | rule | outcome | V_r m/s | end us | steps | wall s (median of %d) |\n",
+  std::printf("| V_i m/s | rule | outcome | V_r m/s | end us | steps | wall s | CPU s |  (medians of %d)\n",
               a.repeats);
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   for (double v : a.velocities) {
     double vr[2] = {0, 0};
     for (int rule = 0; rule < 2; ++rule) {
       Scene s = base;
       s.projectile.velocity_m_s = v;
       if (rule == 1) s.controls.perforation_force_fraction = 0;
-      std::vector<double> walls;
+      std::vector<double> walls, cpus;
       Run r;
       for (int k = 0; k < (rule == 0 ? a.repeats : 1); ++k) {
         r = RunScene(s);
         walls.push_back(r.wall_s);
+        cpus.push_back(r.cpu_s);
       }
       const auto& m = r.result.summary;
       vr[rule] = m.residual_velocity_m_s;
-      std::printf("| %.0f | %s | %s | %.2f | %.1f | %ld | %.3f |\n", v, rule == 0 ? "drag" : "long",
-                  laminate::solver::OutcomeName(m.outcome), m.residual_velocity_m_s,
-                  m.end_time_s * 1e6, static_cast<long>(m.steps), Median(walls));
-      if (rule == 0) std::printf("|   | (%s) | | | | | |\n", m.stop_reason.c_str());
+      std::printf("| %.0f | %s | %s | %.2f | %.1f | %ld | %.3f | %.3f |\n", v,
+                  rule == 0 ? "drag" : "long", laminate::solver::OutcomeName(m.outcome),
+                  m.residual_velocity_m_s, m.end_time_s * 1e6, static_cast<long>(m.steps),
+                  Median(walls), Median(cpus));
+      if (rule == 0) std::printf("|   | (%s) | | | | | | |\n", m.stop_reason.c_str());
     }
-    std::printf("| %.0f | drag - long | | %+.2f | | | |\n", v, vr[0] - vr[1]);
+    std::printf("| %.0f | drag - long | | %+.2f | | | | |\n", v, vr[0] - vr[1]);
   }
 }
 
@@ -276,28 +288,29 @@ void Growth(const Args& a) {
     s.controls.snapshot_times_s.clear();
     s.target.size_x_m *= fx, s.target.size_y_m *= fx;
     for (auto& p : s.plies) p.element_length_m = h;
-    std::vector<double> w;
+    std::vector<double> w, c;
     Run r;
     for (int k = 0; k < a.repeats; ++k) {
       r = RunScene(s);
       w.push_back(r.wall_s);
+      c.push_back(r.cpu_s);
     }
     const auto& m = r.result.summary;
     n.push_back(static_cast<double>(m.nodes));
-    t.push_back(Median(w));
+    t.push_back(Median(c));  // fitted on CPU time: steadier on a shared machine
     hh.push_back(h);
-    std::printf("| %.0f x %.0f mm | %.2f mm | %ld | %ld | %.3f | %.2f |\n", s.target.size_x_m * 1e3,
-                s.target.size_y_m * 1e3, h * 1e3, static_cast<long>(m.nodes),
-                static_cast<long>(m.steps), t.back(),
+    std::printf("| %.0f x %.0f mm | %.2f mm | %ld | %ld | %.3f | %.3f | %.2f |\n",
+                s.target.size_x_m * 1e3, s.target.size_y_m * 1e3, h * 1e3,
+                static_cast<long>(m.nodes), static_cast<long>(m.steps), Median(w), t.back(),
                 t.back() * 1e9 / (static_cast<double>(m.nodes) * static_cast<double>(m.steps)));
   };
-  std::printf("| target | element | nodes | steps | wall s (median of %d) | ns per node-step |\n"
-              "|---|---|---|---|---|---|\n",
+  std::printf("| target | element | nodes | steps | wall s | CPU s | CPU ns per node-step |  (medians of %d)\n"
+              "|---|---|---|---|---|---|---|\n",
               a.repeats);
   std::vector<double> n1, t1, h1, n2, t2, h2;
   for (double fx : {0.5, 1.0, 2.0}) one(fx, 1e-3, n1, t1, h1);
   for (double h : {2e-3, 1e-3, 0.5e-3}) one(1.0, h, n2, t2, h2);
-  std::printf("fitted: time ~ nodes^%.2f at 1 mm (expected 1); time ~ h^%.2f on the fixed target "
+  std::printf("fitted (CPU time): time ~ nodes^%.2f at 1 mm (expected 1); time ~ h^%.2f on the fixed target "
               "(expected -3: nodes ~ h^-2, steps ~ h^-1)\n",
               LogSlope(n1, t1), LogSlope(h2, t2));
 }

@@ -252,23 +252,24 @@ void Large(const Args& a) {
               LoadAverage().c_str(), a.scene.c_str(), a.size * 1e3, a.size * 1e3,
               a.element * 1e3, a.steps);
   std::printf("| threads | nodes | wall per step ms (median of %d) | ns per node-step | speed-up | "
-              "result hash |\n|---|---|---|---|---|---|\n",
+              "CPU per step ms (all threads) | result hash |\n|---|---|---|---|---|---|---|\n",
               a.repeats);
   double base = 0;
   long nodes = 0;
   for (double t : a.threads) {
-    std::vector<double> w;
+    std::vector<double> w, c;
     uint64_t h = 0;
     for (int k = 0; k < a.repeats; ++k) {
       Run r = RunScene(s, static_cast<int>(t));
       nodes = r.result.summary.nodes;
       w.push_back(r.wall_s / static_cast<double>(r.result.summary.steps));
+      c.push_back(r.cpu_s / static_cast<double>(r.result.summary.steps));
       h = ResultHash(r.result);
     }
     const double m = Median(w);
     if (base == 0) base = m;
-    std::printf("| %.0f | %ld | %.3f | %.2f | %.2f | %016llx |\n", t, nodes, m * 1e3,
-                m * 1e9 / nodes, base / m, static_cast<unsigned long long>(h));
+    std::printf("| %.0f | %ld | %.3f | %.2f | %.2f | %.3f | %016llx |\n", t, nodes, m * 1e3,
+                m * 1e9 / nodes, base / m, Median(c) * 1e3, static_cast<unsigned long long>(h));
   }
   const double rss_run = PeakRssMiB();
   std::printf("peak RSS: %.1f MiB before, %.1f MiB built, %.1f MiB after the runs; "
@@ -337,7 +338,7 @@ void Output(const Args& a) {
   without.controls.series_rows = 2;
   without.controls.snapshot_times_s.clear();
   const bool both = a.variant == "both";
-  std::vector<double> w[2];
+  std::vector<double> w[2], c[2];
   long steps[2] = {0, 0};
   size_t rows[2] = {0, 0};
   for (int k = 0; k < (both ? a.repeats : 1); ++k) {
@@ -345,6 +346,7 @@ void Output(const Args& a) {
       if (!both && a.variant != (o ? "with" : "without")) continue;
       Run r = RunScene(o ? with : without);
       w[o].push_back(r.wall_s);
+      c[o].push_back(r.cpu_s);
       steps[o] = r.result.summary.steps;
       rows[o] = r.result.series.rows();
     }
@@ -353,11 +355,14 @@ void Output(const Args& a) {
               a.scene.c_str(), a.velocities[0]);
   for (int o = 1; o >= 0; --o)
     if (!w[o].empty())
-      std::printf("%s: %ld steps, %zu series rows, %zu snapshots, wall %.4f s (median of %zu)\n",
+      std::printf("%s: %ld steps, %zu series rows, %zu snapshots, wall %.4f s, CPU %.4f s "
+                  "(medians of %zu)\n",
                   o ? "default output" : "no output (2 rows, no snapshots)", steps[o], rows[o],
-                  (o ? with : without).controls.snapshot_times_s.size(), Median(w[o]), w[o].size());
+                  (o ? with : without).controls.snapshot_times_s.size(), Median(w[o]),
+                  Median(c[o]), w[o].size());
   if (both)
-    std::printf("output cost: %.2f %% of the solve\n",
+    std::printf("output cost: %.2f %% of the solve's CPU time (%.2f %% of its wall time)\n",
+                100 * (Median(c[1]) - Median(c[0])) / Median(c[0]),
                 100 * (Median(w[1]) - Median(w[0])) / Median(w[0]));
 }
 

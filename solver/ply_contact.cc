@@ -117,14 +117,9 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
       if (!Neighbour(up, i + di[k], j + dj[k], &an) || !Neighbour(up, i + di[k2], j + dj[k2], &am))
         continue;
       const Vec e1 = Sub(an, pp), e2 = Sub(am, pp);
-      // Neighbours run counter-clockwise in the grid, so -(e1 x e2) is the
-      // normal towards the impact side (-z) on every face, also on a folded or
-      // steep sheet where the sign of n.z would say nothing.
-      Vec n = Cross(e1, e2);
-      const double len = std::sqrt(Dot(n, n));
-      if (len == 0.0) continue;
-      n = {-n.x / len, -n.y / len, -n.z / len};
       // In-plane coordinates of O's projection: solve [e1 e2] (a, b) = rel_t.
+      // Tested first: most faces fail it, and they then skip the normal's
+      // square root and divisions (the same decisions and bits either way).
       const double g11 = Dot(e1, e1), g12 = Dot(e1, e2), g22 = Dot(e2, e2);
       const double r1 = Dot(rel, e1), r2 = Dot(rel, e2);
       const double det = g11 * g22 - g12 * g12;
@@ -132,6 +127,13 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
       const double alpha = (r1 * g22 - r2 * g12) / det;
       const double beta = (r2 * g11 - r1 * g12) / det;
       if (alpha < 0.0 || beta < 0.0) continue;
+      // Neighbours run counter-clockwise in the grid, so -(e1 x e2) is the
+      // normal towards the impact side (-z) on every face, also on a folded or
+      // steep sheet where the sign of n.z would say nothing.
+      Vec n = Cross(e1, e2);
+      const double len = std::sqrt(Dot(n, n));
+      if (len == 0.0) continue;
+      n = {-n.x / len, -n.y / len, -n.z / len};
       const double d = Dot(rel, n);
       if (!found || d > os) {
         os = d, nrm = n, found = true;

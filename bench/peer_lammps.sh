@@ -7,9 +7,10 @@
 # REPEATS runs, the two codes' runs interleaved so that both see the same
 # machine load, and their ratio. LAMMPS runs twice per repeat: as shipped, and
 # with subnormals flushed to zero like laminate (MXCSR FTZ/DAZ set by a
-# preloaded constructor, ftz.so, built here), which is LAMMPS at its best on
-# this network: the free-sphere case otherwise spends most of its time on
-# subnormal arithmetic ahead of the wave. Then the centre-deflection and sphere-velocity
+# preloaded constructor, ftz.so, built here), so that neither code pays for
+# subnormal arithmetic ahead of the wave (it costs laminate 5-15 %). Wall
+# times and CPU times are both printed: on a shared machine only the CPU
+# times mean much. Then the centre-deflection and sphere-velocity
 # histories of the two codes compared (LAMMPS with its harmonic bond as timed,
 # and with the same bond slack in compression, like laminate's yarns).
 # Needs Debian's lammps (apt-get install lammps) and a built tree

@@ -12,6 +12,8 @@ cd "$(dirname "$0")/.."
 repeats=${1:-5}
 scene=examples/spectra_shield.json
 b=build/bench
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
 load() { echo "[load average $(cut -d' ' -f1-3 /proc/loadavg)]"; }
 section() { echo; echo "=== $* ==="; load; }
 
@@ -27,14 +29,13 @@ for f in "" --no-ftz; do
     echo "$s ${f:-(flushed, the default)}: $($b/solver_bench --only $s --repeats "$repeats" $f | tail -1)"
   done
 done
-$b/solver_bench --only free --repeats 1 --history /tmp/perf_report_ftz.csv > /dev/null
-$b/solver_bench --only free --repeats 1 --no-ftz --history /tmp/perf_report_noftz.csv > /dev/null
-if cmp -s /tmp/perf_report_ftz.csv /tmp/perf_report_noftz.csv; then
+$b/solver_bench --only free --repeats 1 --history "$tmp/ftz.csv" > /dev/null
+$b/solver_bench --only free --repeats 1 --no-ftz --history "$tmp/noftz.csv" > /dev/null
+if cmp -s "$tmp/ftz.csv" "$tmp/noftz.csv"; then
   echo "free-sphere history: identical to the last digit with and without flushing"
 else
   echo "free-sphere history: DIFFERS with and without flushing"
 fi
-rm -f /tmp/perf_report_ftz.csv /tmp/perf_report_noftz.csv
 
 section "Subnormals flushed or not: the published scene"
 $b/scaling_bench ftz $scene --repeats "$repeats"

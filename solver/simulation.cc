@@ -12,6 +12,7 @@
 #include "solver/bonds.h"
 #include "solver/builder.h"
 #include "solver/energy_ledger.h"
+#include "solver/flush_denormals.h"
 #include "solver/ply_contact.h"
 #include "solver/ply_update.h"
 #include "solver/series_recorder.h"
@@ -38,7 +39,8 @@ const std::vector<std::string>& SeriesColumns() {
 class SimulationImpl : public Simulation {
  public:
   SimulationImpl(const Scene& scene, Model model, const SimulationOptions& opt)
-      : scene_(scene), m_(std::move(model)), pool_(std::max(1, opt.threads)),
+      : scene_(scene), m_(std::move(model)), flush_denormals_(opt.flush_denormals),
+        pool_(std::max(1, opt.threads), opt.flush_denormals),
         bonds_(scene.model.bond_break_both_directions, 8) {
     updater_.Init(&m_.plies, pool_.threads());
     if (opt.without_projectile) {
@@ -73,6 +75,7 @@ class SimulationImpl : public Simulation {
 
   Scene scene_;
   Model m_;
+  bool flush_denormals_;
   internal::ThreadPool pool_;
   internal::PlyUpdater updater_;
   internal::SphereContact contact_;
@@ -151,6 +154,7 @@ void SimulationImpl::TakeSnapshot(double t, RunResult& r) const {
 
 RunResult SimulationImpl::Run(Observer* observer) {
   const auto wall0 = std::chrono::steady_clock::now();
+  const internal::ScopedFlushDenormals flush(flush_denormals_);
   RunResult result;
   Summary& sum = result.summary;
   const Controls& ctl = scene_.controls;
@@ -179,6 +183,12 @@ RunResult SimulationImpl::Run(Observer* observer) {
   const int64_t quiet_steps = std::max<int64_t>(1, std::llround(ctl.perforation_quiet_time_s / dt));
   const int64_t settle_steps = std::max<int64_t>(1, std::llround(ctl.settle_window_s / dt));
   int64_t last_touch = 0;
+  // The drag rule (Controls::perforation_force_fraction): the contact impulse
+  // in blocks of a quarter of the quiet time, the largest block mean so far,
+  // and how many blocks in a row stayed below the fraction of it.
+  const int64_t block_steps = std::max<int64_t>(1, (quiet_steps + 3) / 4);
+  double block_impulse = 0, peak_block_impulse = 0;
+  int64_t low_blocks = 0;
   int64_t next_settle_check = settle_steps;
   double settle_v = v0;
   double impulse_acc = 0, impulse_t0 = 0;
@@ -190,12 +200,19 @@ RunResult SimulationImpl::Run(Observer* observer) {
   bool stop = false;
   auto last_report = wall0;
 
-  auto record = [&](const internal::LedgerRow& L, double t) {
+  // The kinematic columns of a row are taken at the row's time: a sampled
+  // row's ledger completes one step later (Finish), when the state has moved on.
+  struct Kinematics {
+    double z_m, vz_m_s, centre_z_m;
+  };
+  auto kinematics_now = [&] { return Kinematics{proj.z_m, proj.vz_m_s, m_.plies[0].z[m_.centre_node]}; };
+  Kinematics sampled{};
+  auto record = [&](const internal::LedgerRow& L, double t, const Kinematics& kin) {
     row = {t,
-           proj.z_m,
-           proj.vz_m_s,
+           kin.z_m,
+           kin.vz_m_s,
            mult * impulse_acc / std::max(t - impulse_t0, dt),
-           m_.plies[0].z[m_.centre_node],
+           kin.centre_z_m,
            mult * L.projectile_kinetic_j,
            mult * L.target_kinetic_j,
            mult * L.elastic_j,
@@ -229,6 +246,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
     losses_.external_j += c.external_work_j;
     impulse_acc += c.impulse_n_s;
     if (c.touching > 0) last_touch = step;
+    block_impulse += std::abs(c.impulse_n_s);
     // 4. Bonds, 5. inter-ply contact.
     for (size_t k = 0; k < m_.interfaces.size(); ++k) {
       auto& bi = m_.interfaces[k];
@@ -249,7 +267,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
     if (sampler.pending()) {
       last = sampler.Finish();
       max_resid = std::max(max_resid, last.RelativeResidual());
-      record(last, sampler.time_s());
+      record(last, sampler.time_s(), sampled);
       recorder.Add(row);
       if (!last.Finite()) {
         outcome = Outcome::kUnstable;
@@ -267,7 +285,10 @@ RunResult SimulationImpl::Run(Observer* observer) {
       }
     }
     // Kinetic at t + dt/2 and the losses so far; stored energy completes next step.
-    if (sample && !stop) sampler.Begin(m_.plies, m_.interfaces, proj, losses_, t1);
+    if (sample && !stop) {
+      sampler.Begin(m_.plies, m_.interfaces, proj, losses_, t1);
+      sampled = kinematics_now();
+    }
 
     if (!std::isfinite(proj.vz_m_s) || !std::isfinite(proj.z_m)) {
       outcome = Outcome::kUnstable;
@@ -285,6 +306,21 @@ RunResult SimulationImpl::Run(Observer* observer) {
       outcome = Outcome::kPerforated;
       reason = absl::StrFormat("perforated: no node touched the projectile for %.3g s", quiet_steps * dt);
       stop = true;
+    }
+    if ((step + 1) % block_steps == 0) {
+      peak_block_impulse = std::max(peak_block_impulse, block_impulse);
+      const bool low = block_impulse < ctl.perforation_force_fraction * peak_block_impulse;
+      low_blocks = low ? low_blocks + 1 : 0;
+      block_impulse = 0;
+      if (!stop && failed > 0 && low_blocks * block_steps >= quiet_steps &&
+          proj.z_m > m_.projectile.radius_m) {
+        outcome = Outcome::kPerforated;
+        reason = absl::StrFormat(
+            "perforated: contact force below %.3g of its peak for %.3g s (only loose material "
+            "dragged)",
+            ctl.perforation_force_fraction, low_blocks * block_steps * dt);
+        stop = true;
+      }
     }
     if (!stop && step + 1 >= next_settle_check) {
       if (failed > 0 && std::abs(proj.vz_m_s - settle_v) < ctl.settle_tolerance_m_s &&
@@ -335,7 +371,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
   const double t_end = step * dt;
   internal::LedgerRow fin =
       internal::LedgerSampler::Direct(m_.plies, m_.interfaces, proj, losses_, dt);
-  record(fin, t_end);
+  record(fin, t_end, kinematics_now());
   TimeSeries series = std::move(recorder).Finish();
   series.values.insert(series.values.end(), row.begin(), row.end());
   result.series = std::move(series);

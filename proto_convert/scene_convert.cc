@@ -180,8 +180,11 @@ void Canonicalize(v1::Scene* scene) {
     } else if (m.law() == v1::ZENER) {
       m.clear_elastic_modulus_pa();
     }
-    if (m.strength_pa() == 0) m.clear_strength_weibull_modulus();
-    if (m.strength_weibull_modulus() == 0) m.clear_strength_seed();
+    if (m.strength_pa() == 0) {
+      m.clear_strength_weibull_modulus();
+      m.clear_strength_normal_cov();
+    }
+    if (m.strength_weibull_modulus() == 0 && m.strength_normal_cov() == 0) m.clear_strength_seed();
   }
   for (v1::Ply& p : *scene->mutable_plies()) {
     if (p.kind() == v1::WOVEN) {
@@ -227,7 +230,22 @@ void ValidateMaterial(const v1::Material& m, int i, Errors* e) {
   }
   e->NonNegative(path("strength_pa"), m.strength_pa());
   e->Positive(path("density_kg_m3"), m.density_kg_m3());
-  e->NonNegative(path("strength_weibull_modulus"), m.strength_weibull_modulus());
+  const double w = m.strength_weibull_modulus();
+  if (e->NonNegative(path("strength_weibull_modulus"), w) && w != 0 &&
+      (w < kMinWeibullModulus || w > kMaxWeibullModulus)) {
+    e->Add(path("strength_weibull_modulus"),
+           absl::StrCat("must be 0 (no scatter) or in [", kMinWeibullModulus, ", ",
+                        kMaxWeibullModulus, "], got ", w));
+  }
+  const double cov = m.strength_normal_cov();
+  if (e->NonNegative(path("strength_normal_cov"), cov) && cov > kMaxStrengthNormalCov) {
+    e->Add(path("strength_normal_cov"),
+           absl::StrCat("must be in [0, ", kMaxStrengthNormalCov, "], got ", cov));
+  }
+  if (w > 0 && cov > 0) {
+    e->Add(path("strength_normal_cov"),
+           "set at most one of strength_weibull_modulus and strength_normal_cov");
+  }
 }
 
 void ValidatePly(const v1::Ply& p, int i, int materials, Errors* e) {
@@ -345,7 +363,16 @@ void ValidateFields(const v1::Scene& s, const solver::SceneLimits& limits,
 
   // Controls.
   const v1::SolverControls& c = s.controls();
-  e->Fraction("controls.time_step_safety", c.time_step_safety());
+  if (c.allow_unstable_step()) {
+    const double f = c.time_step_safety();
+    if (!std::isfinite(f) || f <= 0 || f > solver::kMaxUnstableStepFactor) {
+      e->Add("controls.time_step_safety",
+             absl::StrCat("must be in (0, ", solver::kMaxUnstableStepFactor,
+                          "] with allow_unstable_step, got ", f));
+    }
+  } else {
+    e->Fraction("controls.time_step_safety", c.time_step_safety());
+  }
   e->NonNegative("controls.time_step_s", c.time_step_s());
   e->NonNegative("controls.end_time_s", c.end_time_s());
   if (c.series_rows() > static_cast<uint32_t>(limits.max_series_rows)) {
@@ -475,6 +502,7 @@ solver::Scene Build(const v1::Scene& s) {
     o.strength_pa = m.strength_pa();
     o.density_kg_m3 = m.density_kg_m3();
     o.strength_weibull_modulus = m.strength_weibull_modulus();
+    o.strength_normal_cov = m.strength_normal_cov();
     o.strength_seed = m.strength_seed();
   }
   for (const v1::Ply& p : s.plies()) {

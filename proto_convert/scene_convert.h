@@ -30,6 +30,12 @@ inline constexpr double kSettleWindowS = 50e-6;
 inline constexpr double kSettleToleranceMS = 0.05;
 }  // namespace scene_defaults
 
+// Strength scatter limits (Material): a Weibull modulus below 1 has a CoV
+// above 1; a normal CoV above 0.5 would truncate a large share at zero.
+inline constexpr double kMinWeibullModulus = 1.0;
+inline constexpr double kMaxWeibullModulus = 200.0;
+inline constexpr double kMaxStrengthNormalCov = 0.5;
+
 // Highest impact speed accepted (m/s); far above any ballistic case.
 inline constexpr double kMaxProjectileVelocityMS = 20000.0;
 

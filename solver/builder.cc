@@ -20,6 +20,47 @@ uint64_t Mix(uint64_t x) {
   return x ^ (x >> 31);
 }
 
+// A uniform in (0, 1) from (seed, stream, element, draw): counter based, so
+// every element's strength depends only on these and never on the order or
+// the thread that draws it.
+double Uniform(uint64_t seed, uint64_t stream, int element, uint64_t draw) {
+  const uint64_t r =
+      Mix(seed ^ Mix(stream * 0x100000001ULL + static_cast<uint64_t>(element) + (draw << 44)));
+  return (static_cast<double>(r >> 11) + 0.5) * 0x1.0p-53;
+}
+
+}  // namespace
+
+std::vector<double> ScatteredStrengths(const Material& mat, int count, uint64_t stream) {
+  std::vector<double> out(count, mat.strength_pa);
+  if (mat.strength_weibull_modulus > 0) {
+    // Weibull with modulus w, scaled to mean 1: W = (-ln U)^(1/w) / Gamma(1 + 1/w).
+    const double w = mat.strength_weibull_modulus;
+    const double g = std::tgamma(1.0 + 1.0 / w);
+    for (int e = 0; e < count; ++e) {
+      const double u = Uniform(mat.strength_seed, stream, e, 0);
+      out[e] = mat.strength_pa * std::pow(-std::log(u), 1.0 / w) / g;
+    }
+  } else if (mat.strength_normal_cov > 0) {
+    // Normal (Box-Muller), mean strength_pa, sd cov * strength_pa; a draw at
+    // or below zero is redrawn with the next counter (truncation at 0).
+    const double sd = mat.strength_normal_cov * mat.strength_pa;
+    for (int e = 0; e < count; ++e) {
+      double v = 0;
+      for (uint64_t draw = 0; v <= 0; draw += 2) {
+        const double u1 = Uniform(mat.strength_seed, stream, e, draw);
+        const double u2 = Uniform(mat.strength_seed, stream, e, draw + 1);
+        const double z = std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+        v = mat.strength_pa + sd * z;
+      }
+      out[e] = v;
+    }
+  }
+  return out;
+}
+
+namespace {
+
 void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, double area,
                    ElementSet& s, double dt, uint64_t stream) {
   s.is_fibre = is_fibre;
@@ -44,16 +85,8 @@ void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, doubl
   }
   s.can_fail = mat.strength_pa > 0;
   s.strength_pa = mat.strength_pa;
-  if (s.can_fail && mat.strength_weibull_modulus > 0) {
-    // Weibull with modulus w, scaled to mean 1: W = (-ln U)^(1/w) / Gamma(1 + 1/w).
-    const double w = mat.strength_weibull_modulus;
-    const double g = std::tgamma(1.0 + 1.0 / w);
-    s.strength.resize(s.count());
-    for (int e = 0; e < s.count(); ++e) {
-      const uint64_t r = Mix(mat.strength_seed ^ Mix(stream * 0x100000001ULL + e));
-      const double u = (static_cast<double>(r >> 11) + 0.5) * 0x1.0p-53;
-      s.strength[e] = mat.strength_pa * std::pow(-std::log(u), 1.0 / w) / g;
-    }
+  if (s.can_fail && (mat.strength_weibull_modulus > 0 || mat.strength_normal_cov > 0)) {
+    s.strength = ScatteredStrengths(mat, s.count(), stream);
   }
   s.rows.dissipated_j.assign(s.nj, 0.0);
   s.rows.artificial_j.assign(s.nj, 0.0);
@@ -143,7 +176,8 @@ absl::StatusOr<Model> BuildModel(const Scene& scene) {
     for (const ElementSet* s : {&p.ex, &p.ey}) {
       const std::string name = absl::StrFormat("ply%d.%s:%s", k, s->along_x ? "x" : "y",
                                                ElementSetModuleName(*s));
-      m.modules.push_back(s->can_fail ? name + "+failure" : name);
+      m.modules.push_back(s->can_fail ? name + (s->strength.empty() ? "+failure" : "+failure(scatter)")
+                                      : name);
     }
     m.nodes += n;
     m.elements += p.ex.count() + p.ey.count();

@@ -30,6 +30,12 @@ struct Model {
 
 absl::StatusOr<Model> BuildModel(const Scene& scene);
 
+// The per-element strengths of `count` elements of `mat` (Material's
+// strength scatter; all strength_pa without one), from its seed and the
+// element set's `stream` (2 x ply + direction). Pure: the same arguments give
+// the same bits.
+std::vector<double> ScatteredStrengths(const Material& mat, int count, uint64_t stream);
+
 }  // namespace laminate::solver::internal
 
 #endif  // LAMINATE_SOLVER_BUILDER_H_

@@ -24,7 +24,9 @@ struct Material {
   double elastic_modulus_pa = 0.0;  // kElastic only
   double strength_pa = 0.0;         // 0: never fails
   double density_kg_m3 = 970.0;
-  double strength_weibull_modulus = 0.0;  // 0: uniform strength
+  // Per-element strength scatter (at most one; both 0: uniform strength).
+  double strength_weibull_modulus = 0.0;  // Weibull modulus, mean strength_pa
+  double strength_normal_cov = 0.0;       // normal CoV, mean strength_pa, > 0
   uint64_t strength_seed = 0;
 
   // The highest modulus the law can show (K1 for Zener): sets the stable step.
@@ -79,6 +81,7 @@ struct ModelOptions {
 struct Controls {
   double time_step_safety = 0.5;  // chosen by the ledger: see README "Stability"
   double time_step_s = 0.0;  // 0: automatic
+  // Lets the step exceed the stable limit, up to kMaxUnstableStepFactor x.
   bool allow_unstable_step = false;
   double end_time_s = 0.0;  // 0: automatic (see simulation.cc)
   int series_rows = 2000;
@@ -103,6 +106,10 @@ struct Scene {
   Controls controls;
   ModelOptions model;
 };
+
+// A forced step (allow_unstable_step) may be at most this many times the
+// stable limit: enough to show a blow-up, not a way to skip the physics.
+inline constexpr double kMaxUnstableStepFactor = 4.0;
 
 // Hard limits on what one run may ask for; validation refuses more.
 struct SceneLimits {

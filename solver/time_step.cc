@@ -42,6 +42,7 @@ absl::StatusOr<TimeStepChoice> ChooseTimeStep(const Scene& scene) {
   if (!std::isfinite(c.stable_s) || c.stable_s <= 0)
     return absl::InvalidArgumentError("plies: no element has stiffness; no stable time step");
   const Controls& ctl = scene.controls;
+  const double max_factor = ctl.allow_unstable_step ? kMaxUnstableStepFactor : 1.0;
   if (ctl.time_step_s > 0) {
     if (ctl.time_step_s > c.stable_s && !ctl.allow_unstable_step) {
       return absl::InvalidArgumentError(absl::StrFormat(
@@ -49,8 +50,21 @@ absl::StatusOr<TimeStepChoice> ChooseTimeStep(const Scene& scene) {
           "stiffest element); use at most that, or set controls.allow_unstable_step",
           ctl.time_step_s, c.stable_s));
     }
+    if (ctl.time_step_s > max_factor * c.stable_s) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "controls.time_step_s: %.4g s is %.3g x the stable limit %.4g s; even with "
+          "controls.allow_unstable_step at most %g x",
+          ctl.time_step_s, ctl.time_step_s / c.stable_s, c.stable_s, kMaxUnstableStepFactor));
+    }
     c.chosen_s = ctl.time_step_s;
   } else {
+    if (!(ctl.time_step_safety > 0) || ctl.time_step_safety > max_factor) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "controls.time_step_safety: must be in (0, %g]%s, got %g", max_factor,
+          ctl.allow_unstable_step ? " with allow_unstable_step"
+                                  : " (above 1 only with controls.allow_unstable_step)",
+          ctl.time_step_safety));
+    }
     c.chosen_s = ctl.time_step_safety * c.stable_s;
   }
   return c;

@@ -106,6 +106,22 @@ std::vector<Rule> Rules() {
       {"WeibullNegative",
        [](v1::Scene* s) { s->mutable_materials(0)->set_strength_weibull_modulus(-2); },
        "materials[0].strength_weibull_modulus: must be >= 0"},
+      {"WeibullBelowOne",
+       [](v1::Scene* s) { s->mutable_materials(0)->set_strength_weibull_modulus(0.5); },
+       "materials[0].strength_weibull_modulus: must be 0 (no scatter) or in [1, 200], got 0.5"},
+      {"NormalCovNegative",
+       [](v1::Scene* s) { s->mutable_materials(0)->set_strength_normal_cov(-0.1); },
+       "materials[0].strength_normal_cov: must be >= 0"},
+      {"NormalCovTooLarge",
+       [](v1::Scene* s) { s->mutable_materials(0)->set_strength_normal_cov(0.8); },
+       "materials[0].strength_normal_cov: must be in [0, 0.5], got 0.8"},
+      {"TwoScatterDistributions",
+       [](v1::Scene* s) {
+         s->mutable_materials(0)->set_strength_weibull_modulus(8);
+         s->mutable_materials(0)->set_strength_normal_cov(0.1);
+       },
+       "materials[0].strength_normal_cov: set at most one of strength_weibull_modulus and "
+       "strength_normal_cov"},
       // --- plies
       {"PlyKindUnspecified",
        [](v1::Scene* s) { s->mutable_plies(0)->set_kind(v1::PLY_KIND_UNSPECIFIED); },
@@ -244,6 +260,12 @@ std::vector<Rule> Rules() {
       {"SafetyAboveOne",
        [](v1::Scene* s) { s->mutable_controls()->set_time_step_safety(1.5); },
        "controls.time_step_safety: must be in (0, 1]"},
+      {"SafetyAboveFourWithUnstableStep",
+       [](v1::Scene* s) {
+         s->mutable_controls()->set_allow_unstable_step(true);
+         s->mutable_controls()->set_time_step_safety(5);
+       },
+       "controls.time_step_safety: must be in (0, 4] with allow_unstable_step, got 5"},
       {"SafetyNegative",
        [](v1::Scene* s) { s->mutable_controls()->set_time_step_safety(-0.5); },
        "controls.time_step_safety: must be in (0, 1]"},
@@ -497,6 +519,33 @@ TEST(SceneFromProtoTest, TimeStepAboveStableLimitNamesTheField) {
   EXPECT_THAT(s.status().message(), HasSubstr("controls.time_step_s"));
 }
 
+TEST(SceneFromProtoTest, ForcedStepAboveTheLimitIsAcceptedUpToFourTimes) {
+  if (!SolverEstimates()) GTEST_SKIP() << "EstimateScene not implemented yet";
+  v1::Scene scene = testing::SpectraScene();
+  scene.mutable_controls()->set_allow_unstable_step(true);
+  scene.mutable_controls()->set_time_step_safety(2.0);
+  absl::StatusOr<solver::Scene> s = SceneFromProto(scene);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->controls.time_step_safety, 2.0);
+  // An absolute step 10 x the limit (62.8 ns at 1 mm) is refused even so.
+  scene.mutable_controls()->set_time_step_s(6.3e-7);
+  s = SceneFromProto(scene);
+  ASSERT_FALSE(s.ok());
+  EXPECT_THAT(s.status().message(), HasSubstr("controls.time_step_s"));
+  EXPECT_THAT(s.status().message(), HasSubstr("at most 4 x"));
+}
+
+TEST(SceneFromProtoTest, StrengthScatterIsConverted) {
+  v1::Scene scene = testing::SpectraScene();
+  scene.mutable_materials(0)->set_strength_normal_cov(0.1);
+  scene.mutable_materials(0)->set_strength_seed(7);
+  absl::StatusOr<solver::Scene> s = SceneFromProto(scene);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->materials[0].strength_normal_cov, 0.1);
+  EXPECT_EQ(s->materials[0].strength_seed, 7u);
+  EXPECT_EQ(s->materials[0].strength_weibull_modulus, 0.0);
+}
+
 }  // namespace
 }  // namespace laminate::convert
 
@@ -508,7 +557,7 @@ namespace {
 // Canonicalize, Build) and tested here; then update the count.
 TEST(SceneProtoFieldsTest, EveryFieldIsHandledByTheConversion) {
   EXPECT_EQ(v1::Scene::descriptor()->field_count(), 9);
-  EXPECT_EQ(v1::Material::descriptor()->field_count(), 10);
+  EXPECT_EQ(v1::Material::descriptor()->field_count(), 11);
   EXPECT_EQ(v1::Ply::descriptor()->field_count(), 7);
   EXPECT_EQ(v1::Interface::descriptor()->field_count(), 2);
   EXPECT_EQ(v1::Target::descriptor()->field_count(), 3);

@@ -70,6 +70,10 @@ class SimulationImpl : public Simulation {
   double FailedWeight() const;
   double DelaminatedArea() const;
   bool ScanNewFailures(double t);
+  // Why the watchdog stopped the run: the residual, the step, and the ledger
+  // terms that hold the spurious energy (full target).
+  std::string UnstableLedgerReason(const internal::LedgerRow& row, double limit, double t,
+                                   int64_t step, double dt) const;
 
   Scene scene_;
   Model m_;
@@ -83,6 +87,18 @@ class SimulationImpl : public Simulation {
   // First failure.
   double first_failure_t_ = -1, first_failure_defl_ = 0, first_x_ = 0, first_y_ = 0;
 };
+
+std::string SimulationImpl::UnstableLedgerReason(const internal::LedgerRow& row, double limit,
+                                                 double t, int64_t step, double dt) const {
+  const double k = m_.symmetry_multiplier;
+  return absl::StrFormat(
+      "energy residual %.3g of the energy put in exceeds %.3g at t = %.6g s (step %d, dt = %.4g s, "
+      "stable limit %.4g s; residual %.4g J, target kinetic %.4g J, stored elastic %.4g J, "
+      "projectile kinetic %.4g J, energy in %.4g J)",
+      row.RelativeResidual(), limit, t, step, dt, m_.stable_dt_s, k * row.residual_j,
+      k * row.target_kinetic_j, k * row.elastic_j, k * row.projectile_kinetic_j,
+      k * (row.initial_j + row.external_j));
+}
 
 double SimulationImpl::FailedWeight() const {
   double w = 0;
@@ -258,11 +274,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
         stop = true;
       } else if (last.RelativeResidual() > ctl.max_energy_residual) {
         outcome = Outcome::kUnstable;
-        reason = absl::StrFormat(
-            "energy residual %.3g of the energy put in exceeds %.3g at t = %.6g s (step %d, dt = "
-            "%.4g s, stable limit %.4g s)",
-            last.RelativeResidual(), ctl.max_energy_residual, sampler.time_s(), step, dt,
-            m_.stable_dt_s);
+        reason = UnstableLedgerReason(last, ctl.max_energy_residual, sampler.time_s(), step, dt);
         stop = true;
       }
     }
@@ -340,6 +352,18 @@ RunResult SimulationImpl::Run(Observer* observer) {
   series.values.insert(series.values.end(), row.begin(), row.end());
   result.series = std::move(series);
   max_resid = std::max(max_resid, fin.RelativeResidual());
+  // The final state is checked like every sample: a run whose last rows blew
+  // up between two samples must not end as if it had succeeded.
+  if (outcome != Outcome::kUnstable && outcome != Outcome::kCancelled) {
+    if (!fin.Finite()) {
+      outcome = Outcome::kUnstable;
+      reason = absl::StrFormat("non-finite %s at the end, t = %.6g s (step %d, dt = %.4g s)",
+                               fin.FirstNonFinite(), t_end, step, dt);
+    } else if (fin.RelativeResidual() > ctl.max_energy_residual) {
+      outcome = Outcome::kUnstable;
+      reason = UnstableLedgerReason(fin, ctl.max_energy_residual, t_end, step, dt);
+    }
+  }
 
   sum.outcome = outcome;
   sum.stop_reason = reason;

@@ -167,6 +167,15 @@ absl::StatusOr<v1::GetResultResponse> JobClient::GetResult(
   return response;
 }
 
+absl::StatusOr<v1::Plot> JobClient::GetPlot(const v1::GetPlotRequest& request) {
+  v1::Plot response;
+  grpc::Status status = WithRetry(true, [&](auto* c) {
+    return stub_->GetPlot(c, request, &response);
+  });
+  if (!status.ok()) return FromGrpcStatus(status);
+  return response;
+}
+
 absl::Status JobClient::GetTimeSeries(
     const v1::GetTimeSeriesRequest& request,
     absl::FunctionRef<bool(const v1::TimeSeriesChunk&)> on_chunk) {

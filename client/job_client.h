@@ -70,6 +70,8 @@ class JobClient {
   absl::StatusOr<v1::Job> Cancel(absl::string_view id);
   absl::Status Delete(absl::string_view id);
   absl::StatusOr<v1::GetResultResponse> GetResult(absl::string_view id);
+  // A figure of a finished job (PNG bytes in Plot.png).
+  absl::StatusOr<v1::Plot> GetPlot(const v1::GetPlotRequest& request);
 
   // Streams the time series; `on_chunk` returns false to stop early. The
   // columns are in the first chunk.

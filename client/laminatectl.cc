@@ -490,6 +490,39 @@ int RunSeries(JobClient& client, const Flags& flags, const std::string& id,
   return kExitOk;
 }
 
+struct PlotArgs {
+  std::string kind = "deflection";
+  std::string out;
+  int snapshot = 0, ply = 0, width = 0, height = 0;
+};
+
+int RunPlot(JobClient& client, const Flags& flags, const std::string& id, const PlotArgs& args) {
+  v1::GetPlotRequest request;
+  request.set_id(id);
+  request.set_kind(args.kind);
+  request.set_snapshot(args.snapshot);
+  request.set_ply(args.ply);
+  request.set_width_px(args.width);
+  request.set_height_px(args.height);
+  absl::StatusOr<v1::Plot> plot = client.GetPlot(request);
+  if (!plot.ok()) return Fail(plot.status());
+  std::ofstream out(args.out, std::ios::binary | std::ios::trunc);
+  out.write(plot->png().data(), static_cast<std::streamsize>(plot->png().size()));
+  out.close();
+  if (!out) return Fail(absl::UnavailableError(absl::StrCat("-o ", args.out, ": cannot write")));
+  if (flags.json) {
+    absl::PrintF("{\"job_id\":\"%s\",\"kind\":\"%s\",\"file\":\"%s\",\"bytes\":%d,"
+                 "\"time_s\":%.9g,\"snapshots\":%d}\n",
+                 plot->job_id(), plot->kind(), args.out, plot->png().size(), plot->time_s(),
+                 plot->snapshots());
+  } else {
+    absl::PrintF("%s: %s of job %s at t = %.6g s (snapshot %d of %d), %d bytes\n", args.out,
+                 plot->kind(), plot->job_id(), plot->time_s(), args.snapshot, plot->snapshots(),
+                 plot->png().size());
+  }
+  return kExitOk;
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{
       "laminatectl: submit, follow and fetch laminate simulation jobs over gRPC"};
@@ -571,6 +604,24 @@ int Main(int argc, char** argv) {
   series->add_option("--end", end_time_s, "Up to this simulated time (s)")
       ->check(CLI::NonNegativeNumber);
 
+  PlotArgs plot_args;
+  CLI::App* plot = app.add_subcommand(
+      "plot", "Write a figure of a finished job as PNG (snapshot maps)");
+  plot->add_option("id", id, "Job id")->required();
+  plot->add_option("--kind", plot_args.kind,
+                   "deflection (z displacement of --ply) or delamination "
+                   "(debonded nodes of interface --ply)")
+      ->check(CLI::IsMember({"deflection", "delamination"}))
+      ->capture_default_str();
+  plot->add_option("-o,--output", plot_args.out, "PNG file to write")->required();
+  plot->add_option("--snapshot", plot_args.snapshot,
+                   "Snapshot index, in time order (scene controls.snapshot_times_s)")
+      ->check(CLI::NonNegativeNumber);
+  plot->add_option("--ply", plot_args.ply, "Ply (deflection) or interface (delamination)")
+      ->check(CLI::NonNegativeNumber);
+  plot->add_option("--width", plot_args.width, "Pixels (default 800)")->check(CLI::Range(200, 4000));
+  plot->add_option("--height", plot_args.height, "Pixels (default 700)")->check(CLI::Range(200, 4000));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -591,6 +642,7 @@ int Main(int argc, char** argv) {
   if (cancel->parsed()) return RunCancel(*client, flags, id);
   if (del->parsed()) return RunDelete(*client, flags, id);
   if (result->parsed()) return RunResult(*client, flags, id);
+  if (plot->parsed()) return RunPlot(*client, flags, id, plot_args);
   if (series->parsed()) {
     return RunSeries(*client, flags, id, csv, columns, start_time_s,
                      end_time_s);

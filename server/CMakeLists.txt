@@ -24,11 +24,18 @@ target_link_libraries(laminate_server_core
   PUBLIC laminate_server_store laminate_grpc laminate_convert absl::time absl::synchronization
   PRIVATE spdlog::spdlog)
 
+# A job's figures (snapshot maps) from its protos, drawn by plots/.
+add_library(laminate_server_plots STATIC plots/job_plots.cc)
+target_include_directories(laminate_server_plots PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(laminate_server_plots
+  PUBLIC laminate_proto absl::statusor PRIVATE laminate_plots absl::strings absl::str_format)
+
 add_library(laminate_server_grpc STATIC
   grpc/job_service.cc
   grpc/worker_service.cc)
 target_include_directories(laminate_server_grpc PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(laminate_server_grpc PUBLIC laminate_server_core laminate_grpc gRPC::grpc++)
+target_link_libraries(laminate_server_grpc PUBLIC laminate_server_core laminate_grpc gRPC::grpc++
+  PRIVATE laminate_server_plots)
 
 option(LAMINATE_SERVER_WITH_REST "Link the REST mirror (server/rest) into laminate-server" ON)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/rest/CMakeLists.txt)

@@ -408,6 +408,21 @@ absl::StatusOr<v1::GetResultResponse> JobManager::GetResult(const std::string& i
   return response;
 }
 
+absl::StatusOr<v1::Snapshot> JobManager::GetSnapshot(const std::string& id, int index,
+                                                     int* snapshots) {
+  ASSIGN_OR_RETURN(Job job, Get(id, /*omit_scene=*/true));
+  if (!IsFinal(job.state())) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("job ", id, " is ", Job::State_Name(job.state()), ": no snapshots yet"));
+  }
+  absl::StatusOr<v1::Snapshot> snapshot;
+  RETURN_IF_ERROR(store_->Read([&](Db& db) -> absl::Status {
+    snapshot = job_store::ReadSnapshot(db, id, index, snapshots);
+    return absl::OkStatus();
+  }));
+  return snapshot;
+}
+
 absl::StatusOr<std::unique_ptr<Watcher>> JobManager::Watch(const std::string& id,
                                                            int64_t after_sequence) {
   if (after_sequence < 0) return absl::InvalidArgumentError("after_sequence: must be >= 0");

@@ -123,6 +123,8 @@ class JobManager {
   // The next chunk; false when the series is exhausted (the first call
   // always gives a chunk, with the column names, even for no rows).
   absl::StatusOr<bool> NextSeriesChunk(SeriesCursor* cursor, v1::TimeSeriesChunk* chunk);
+  // Snapshot `index` (time order) of a finished job; `*snapshots` is how many it has.
+  absl::StatusOr<v1::Snapshot> GetSnapshot(const std::string& id, int index, int* snapshots);
 
   // --- Worker API (WorkerService) ---
   using LeaseCallback = std::function<void(absl::StatusOr<v1::LeaseJobResponse>)>;

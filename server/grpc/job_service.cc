@@ -6,6 +6,7 @@
 
 #include "server/grpc/status_mapping.h"
 #include "server/grpc/unary.h"
+#include "server/plots/job_plots.h"
 
 namespace laminate::server {
 namespace {
@@ -285,6 +286,29 @@ grpc::ServerUnaryReactor* JobServiceImpl::GetResult(grpc::CallbackServerContext*
                                                     v1::GetResultResponse* response) {
   return Unary(ctx, pool_, response,
                [this, request] { return manager_->GetResult(request->id()); });
+}
+
+grpc::ServerUnaryReactor* JobServiceImpl::GetPlot(grpc::CallbackServerContext* ctx,
+                                                  const v1::GetPlotRequest* request,
+                                                  v1::Plot* response) {
+  return Unary(ctx, pool_, response, [this, request]() -> absl::StatusOr<v1::Plot> {
+    absl::StatusOr<v1::Job> job = manager_->Get(request->id(), /*omit_scene=*/false);
+    if (!job.ok()) return job.status();
+    int snapshots = 0;
+    absl::StatusOr<v1::Snapshot> snapshot =
+        manager_->GetSnapshot(request->id(), request->snapshot(), &snapshots);
+    if (!snapshot.ok()) return snapshot.status();
+    absl::StatusOr<std::string> png =
+        RenderSnapshotPlot(*snapshot, *request, job->scene().symmetry());
+    if (!png.ok()) return png.status();
+    v1::Plot plot;
+    plot.set_job_id(request->id());
+    plot.set_kind(request->kind());
+    plot.set_png(std::move(*png));
+    plot.set_time_s(snapshot->time_s());
+    plot.set_snapshots(snapshots);
+    return plot;
+  });
 }
 
 grpc::ServerWriteReactor<v1::JobEvent>* JobServiceImpl::WatchJob(

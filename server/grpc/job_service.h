@@ -34,6 +34,8 @@ class JobServiceImpl final : public v1::JobService::CallbackService {
                                       v1::GetResultResponse* response) override;
   grpc::ServerWriteReactor<v1::TimeSeriesChunk>* GetTimeSeries(
       grpc::CallbackServerContext* ctx, const v1::GetTimeSeriesRequest* request) override;
+  grpc::ServerUnaryReactor* GetPlot(grpc::CallbackServerContext* ctx,
+                                    const v1::GetPlotRequest* request, v1::Plot* response) override;
 
  private:
   JobManager* const manager_;

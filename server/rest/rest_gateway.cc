@@ -448,6 +448,22 @@ void RestGateway::Impl::Handle(const httplib::Request& http,
     case RestRoute::kWatchJob:
       return HandleWatch(http, res,
                          std::get<v1::WatchJobRequest>(request.message));
+    case RestRoute::kGetPlot: {
+      // The PNG itself, not its JSON wrapper.
+      grpc::ClientContext context;
+      if (absl::Status s = Prepare(http, &context, /*unary=*/true); !s.ok()) {
+        return SendError(res, s);
+      }
+      CallRegistration registration(this, &context);
+      v1::Plot plot;
+      grpc::Status status = stub_->GetPlot(
+          &context, std::get<v1::GetPlotRequest>(request.message), &plot);
+      if (!status.ok()) return SendError(res, FromGrpc(status));
+      res.set_header("X-Laminate-Snapshot-Time-S", absl::StrCat(plot.time_s()));
+      res.set_header("X-Laminate-Snapshots", absl::StrCat(plot.snapshots()));
+      res.set_content(plot.png(), "image/png");
+      return;
+    }
   }
 }
 

@@ -229,6 +229,12 @@ absl::StatusOr<RestRequest> MatchRoute(absl::string_view method,
     route = RestRoute::kGetTimeSeries;
   } else if (sub == "events") {
     route = RestRoute::kWatchJob;
+  } else if (absl::StartsWith(sub, "plots/") && absl::EndsWith(sub, ".png") &&
+             sub.size() > 10 && sub.find('/', 6) == absl::string_view::npos) {
+    if (!get) return MethodNotAllowed("GET");
+    absl::StatusOr<RestRequest> r = Routed(RestRoute::kGetPlot, id);
+    if (r.ok()) r->plot_kind = std::string(sub.substr(6, sub.size() - 10));
+    return r;
   } else {
     return absl::NotFoundError(absl::StrCat("no route for ", path));
   }
@@ -409,6 +415,32 @@ absl::StatusOr<laminate::v1::WatchJobRequest> ParseWatchQuery(
   return request;
 }
 
+// ?snapshot=N&ply=K&width=W&height=H, all optional (0 by default).
+absl::StatusOr<laminate::v1::GetPlotRequest> ParsePlotQuery(absl::string_view id,
+                                                            absl::string_view kind,
+                                                            const QueryParams& query) {
+  if (absl::Status s = CheckKnownParams(query, {"snapshot", "ply", "width", "height"}); !s.ok()) {
+    return s;
+  }
+  laminate::v1::GetPlotRequest request;
+  request.set_id(std::string(id));
+  request.set_kind(std::string(kind));
+  for (const char* key : {"snapshot", "ply", "width", "height"}) {
+    absl::StatusOr<const std::string*> text = SingleParam(query, key);
+    if (!text.ok()) return text.status();
+    if (*text == nullptr) continue;
+    absl::StatusOr<int32_t> n = ParseInteger<int32_t>(key, **text);
+    if (!n.ok()) return n.status();
+    if (*n < 0) return absl::InvalidArgumentError(absl::StrCat(key, ": must be >= 0"));
+    const absl::string_view k = key;
+    if (k == "snapshot") request.set_snapshot(*n);
+    if (k == "ply") request.set_ply(*n);
+    if (k == "width") request.set_width_px(*n);
+    if (k == "height") request.set_height_px(*n);
+  }
+  return request;
+}
+
 absl::StatusOr<RestRequest> ParseRestRequest(const HttpRequestView& http) {
   QueryParams parsed_query;
   if (http.query == nullptr) {
@@ -474,6 +506,12 @@ absl::StatusOr<RestRequest> ParseRestRequest(const HttpRequestView& http) {
       if (!format.ok()) return format.status();
       request.message = *std::move(message);
       request.series_format = *format;
+      return request;
+    }
+    case RestRoute::kGetPlot: {
+      auto message = ParsePlotQuery(id, request.plot_kind, query);
+      if (!message.ok()) return message.status();
+      request.message = *std::move(message);
       return request;
     }
     case RestRoute::kWatchJob: {

@@ -27,6 +27,7 @@ enum class RestRoute {
   kGetResult,      // GET    /v1/jobs/{id}/result
   kGetTimeSeries,  // GET    /v1/jobs/{id}/timeseries
   kWatchJob,       // GET    /v1/jobs/{id}/events
+  kGetPlot,        // GET    /v1/jobs/{id}/plots/{kind}.png
   kMetrics,        // GET    /metrics
   kHealth,         // GET    /healthz
   // The path exists but not for this method: answer 405 with `allow`.
@@ -39,12 +40,13 @@ enum class SeriesFormat { kJson, kCsv };
 struct RestRequest {
   RestRoute route = RestRoute::kHealth;
   std::string job_id;  // routes under /v1/jobs/{id}
+  std::string plot_kind;  // kGetPlot only: "deflection" from ".../plots/deflection.png"
   std::variant<std::monostate, laminate::v1::SubmitJobRequest,
                laminate::v1::ListJobsRequest, laminate::v1::GetJobRequest,
                laminate::v1::CancelJobRequest, laminate::v1::DeleteJobRequest,
                laminate::v1::GetResultRequest,
                laminate::v1::GetTimeSeriesRequest,
-               laminate::v1::WatchJobRequest>
+               laminate::v1::WatchJobRequest, laminate::v1::GetPlotRequest>
       message;
   SeriesFormat series_format = SeriesFormat::kJson;  // kGetTimeSeries only
   std::string allow;  // kMethodNotAllowed only: "GET, POST"

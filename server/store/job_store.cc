@@ -378,6 +378,41 @@ absl::StatusOr<int64_t> CountSnapshots(Db& db, const std::string& id, int64_t to
   return n;
 }
 
+absl::StatusOr<v1::Snapshot> ReadSnapshot(Db& db, const std::string& id, int index,
+                                          int* snapshots) {
+  // Complete snapshots (every part present), in time order.
+  ASSIGN_OR_RETURN(Stmt list,
+                   db.Prepare("SELECT idx FROM snapshot_parts WHERE job_id = ? GROUP BY idx "
+                              "HAVING COUNT(*) = MAX(parts) ORDER BY MIN(time_s), idx"));
+  list.Bind(1, id);
+  std::vector<int64_t> indices;
+  for (;;) {
+    ASSIGN_OR_RETURN(bool row, list.Step());
+    if (!row) break;
+    indices.push_back(list.Int(0));
+  }
+  *snapshots = static_cast<int>(indices.size());
+  if (index < 0 || index >= static_cast<int>(indices.size())) {
+    return absl::NotFoundError(absl::StrCat("snapshot: job ", id, " has ", indices.size(),
+                                            " snapshots (0 to ", indices.size(), " - 1), got ",
+                                            index));
+  }
+  ASSIGN_OR_RETURN(Stmt parts, db.Prepare("SELECT data FROM snapshot_parts WHERE job_id = ? AND "
+                                          "idx = ? ORDER BY part"));
+  parts.Bind(1, id).Bind(2, indices[index]);
+  std::string bytes;
+  for (;;) {
+    ASSIGN_OR_RETURN(bool row, parts.Step());
+    if (!row) break;
+    bytes += parts.Blob(0);
+  }
+  v1::Snapshot snapshot;
+  if (!snapshot.ParseFromString(bytes)) {
+    return absl::DataLossError(absl::StrCat("snapshot ", index, " of job ", id, " does not parse"));
+  }
+  return snapshot;
+}
+
 absl::Status DropOtherAttempts(Db& db, const std::string& id, int64_t token) {
   for (const char* sql : {"DELETE FROM series_rows WHERE job_id = ? AND token <> ?",
                           "DELETE FROM snapshot_parts WHERE job_id = ? AND token <> ?"}) {

@@ -107,6 +107,10 @@ absl::StatusOr<int64_t> CountSeriesRows(Db& db, const std::string& id, int64_t t
 absl::Status PutSnapshotPart(Db& db, const std::string& id, int64_t token, int index, int part,
                              int parts, double time_s, const std::string& data);
 absl::StatusOr<int64_t> CountSnapshots(Db& db, const std::string& id, int64_t token);
+// Snapshot `index` (in time order, complete ones only) of a job, and the
+// number of complete snapshots it has; NotFound past the last.
+absl::StatusOr<v1::Snapshot> ReadSnapshot(Db& db, const std::string& id, int index,
+                                          int* snapshots);
 // Drops rows of earlier leases (partial uploads of attempts that lapsed).
 absl::Status DropOtherAttempts(Db& db, const std::string& id, int64_t token);
 // Copies the result rows of `from` to `to` (a cached job).

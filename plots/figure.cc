@@ -212,7 +212,9 @@ absl::StatusOr<std::string> RenderMap(const FieldMap& map) {
   pladv(0);
   plvpas(0.10, 0.82, 0.10, 0.90, (ey1 - ey0) / (ex1 - ex0));
   plwind(ex0, ex1, ey0, ey1);
-  plimage(rows.data(), px, py, ex0, ex1, ey0, ey1, lo, hi, ex0, ex1, ey0, ey1);
+  // plimagefr, not plimage: plimage rescales the colours to the data range
+  // (an all-bonded map would come out all "debonded").
+  plimagefr(rows.data(), px, py, ex0, ex1, ey0, ey1, lo, hi, lo, hi, nullptr, nullptr);
   plcol0(15);
   plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
   pllab(map.x_label.c_str(), map.y_label.c_str(), map.title.c_str());

@@ -174,6 +174,33 @@ TEST(PlotsTest, DelaminationMapDependsOnTheBonds) {
   EXPECT_NE(*a, *b);
 }
 
+// Pixels of the debonded colour (dark red) left of the colour bar.
+int RedPixels(const Image& img) {
+  int n = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < 0.8 * img.width; ++x) {
+      const uint8_t* p = img.at(x, y);
+      n += p[0] > 120 && p[1] < 60 && p[2] < 60;
+    }
+  return n;
+}
+
+// A map of one value (all bonded, or all debonded) keeps its colour: the
+// colour scale is the fixed 0..1, not the data's own range.
+TEST(PlotsTest, UniformDelaminationMapsKeepTheirColour) {
+  MapFigure m;
+  m.field = Pyramid(21, 21, 0, 0, true);
+  for (double& v : m.field.value) v = 0.0;
+  const absl::StatusOr<std::string> none = RenderDelaminationMap(m);
+  ASSERT_TRUE(none.ok()) << none.status();
+  for (double& v : m.field.value) v = 1.0;
+  const absl::StatusOr<std::string> all = RenderDelaminationMap(m);
+  ASSERT_TRUE(all.ok()) << all.status();
+  const int red_none = RedPixels(Decode(*none)), red_all = RedPixels(Decode(*all));
+  EXPECT_EQ(red_none, 0);
+  EXPECT_GT(red_all, 100000);  // the 41 x 41 mm square fills most of 560 x 560 px
+}
+
 TEST(PlotsTest, BadInputNamesTheField) {
   MapFigure m;
   m.field = Pyramid(5, 5, 0, 0, false);

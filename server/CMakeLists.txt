@@ -13,6 +13,8 @@ target_link_libraries(laminate_server_store
   PUBLIC laminate_proto SQLite::SQLite3 absl::status absl::statusor absl::strings
          absl::str_format Threads::Threads)
 
+add_subdirectory(studies)
+
 add_library(laminate_server_core STATIC
   core/progress_hub.cc
   core/job_manager.cc

@@ -7,8 +7,8 @@ target_link_libraries(laminate_client
   PUBLIC laminate_grpc absl::status absl::statusor absl::strings absl::time
          absl::function_ref)
 
-add_executable(laminatectl laminatectl.cc)
-target_link_libraries(laminatectl PRIVATE laminate_client CLI11::CLI11
+add_executable(laminatectl laminatectl.cc study_client.cc)
+target_link_libraries(laminatectl PRIVATE laminate_client laminate_convert CLI11::CLI11
   absl::str_format absl::strings)
 # Scene files are parsed by proto_convert when it is there (the same strict
 # parser and error messages as the rest of the project).

@@ -24,6 +24,9 @@
 #include "absl/strings/string_view.h"
 #include "client/exit_codes.h"
 #include "client/job_client.h"
+#include "client/study_client.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
 #include "google/protobuf/util/json_util.h"
 #include "google/protobuf/util/time_util.h"
 #include "laminate/v1/jobs.pb.h"
@@ -490,6 +493,57 @@ int RunSeries(JobClient& client, const Flags& flags, const std::string& id,
   return kExitOk;
 }
 
+// `laminatectl study STUDY.json [--watch]` and `laminatectl study-show ID`.
+int RunStudy(const Flags& flags, const std::string& path, const std::string& show_id,
+             const std::string& request_id, bool watch) {
+  StudyClient studies(grpc::CreateChannel(flags.server, grpc::InsecureChannelCredentials()));
+  std::string id = show_id;
+  if (id.empty()) {
+    absl::StatusOr<v1::Study> study = ReadStudyFile(path);
+    if (!study.ok()) return Fail(study.status());
+    v1::SubmitStudyRequest request;
+    *request.mutable_study() = *std::move(study);
+    request.set_request_id(request_id.empty() ? RandomRequestId() : request_id);
+    absl::StatusOr<v1::StudyJob> job = studies.Submit(request);
+    if (!job.ok()) return Fail(job.status());
+    id = job->id();
+    if (!watch) {
+      if (flags.json) {
+        job->mutable_study()->clear_scene();
+        PrintJson(*job);
+      } else {
+        std::cout << id << "\n";
+      }
+      return kExitOk;
+    }
+    if (!flags.json) std::cerr << "study " << id << "\n";
+    absl::StatusOr<v1::StudyJob::State> state = studies.Watch(id, [&](const v1::StudyEvent& e) {
+      if (flags.json || !e.has_member()) return;
+      const v1::MemberRun& m = e.member();
+      std::cerr << absl::StrFormat("[%d/%d] %s %s %s v_i %.3f v_r %.3f%s\n", e.members_finished(),
+                                   e.members_total(), m.key(),
+                                   m.rejected() ? "REFUSED" : v1::Job::State_Name(m.state()),
+                                   m.outcome() == v1::OUTCOME_UNSPECIFIED ? "" : v1::Outcome_Name(m.outcome()),
+                                   m.impact_velocity_m_s(), m.residual_velocity_m_s(),
+                                   m.cached() ? " (cached)" : "");
+    });
+    if (!state.ok()) return Fail(state.status());
+  }
+  absl::StatusOr<v1::StudyJob> job = studies.Get(id, /*omit_scene=*/true);
+  if (!job.ok()) return Fail(job.status());
+  if (flags.json) {
+    PrintJson(*job);
+  } else {
+    std::cout << StudyTable(*job);
+  }
+  switch (job->state()) {
+    case v1::StudyJob::SUCCEEDED: return kExitOk;
+    case v1::StudyJob::FAILED: return kExitJobFailed;
+    case v1::StudyJob::CANCELLED: return kExitJobCancelled;
+    default: return kExitOk;
+  }
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{
       "laminatectl: submit, follow and fetch laminate simulation jobs over gRPC"};
@@ -571,6 +625,16 @@ int Main(int argc, char** argv) {
   series->add_option("--end", end_time_s, "Up to this simulated time (s)")
       ->check(CLI::NonNegativeNumber);
 
+  std::string study_path, study_request_id;
+  bool study_watch = false;
+  CLI::App* study = app.add_subcommand(
+      "study", "Submit a study (STUDY.json: laminate.v1.Study); --watch follows it and prints its table");
+  study->add_option("study", study_path, "STUDY.json")->required()->check(CLI::ExistingFile);
+  study->add_flag("--watch", study_watch, "Follow the study to its end; the exit code tells the final state");
+  study->add_option("--request-id", study_request_id, "Idempotency key (default: a random one)");
+  CLI::App* study_show = app.add_subcommand("study-show", "Show a study's state and result table");
+  study_show->add_option("id", id, "Study id")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -582,6 +646,8 @@ int Main(int argc, char** argv) {
   options.server = flags.server;
   std::unique_ptr<JobClient> client = JobClient::Connect(options);
   if (submit->parsed()) return RunSubmit(*client, flags, submit_args);
+  if (study->parsed()) return RunStudy(flags, study_path, "", study_request_id, study_watch);
+  if (study_show->parsed()) return RunStudy(flags, "", id, "", false);
   if (watch->parsed()) return RunWatch(*client, flags, id, after);
   if (get->parsed()) return RunGet(*client, flags, id);
   if (list->parsed()) {

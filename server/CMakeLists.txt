@@ -28,9 +28,11 @@ target_link_libraries(laminate_server_core
 
 add_library(laminate_server_grpc STATIC
   grpc/job_service.cc
-  grpc/worker_service.cc)
+  grpc/worker_service.cc
+  grpc/study_service.cc)
 target_include_directories(laminate_server_grpc PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(laminate_server_grpc PUBLIC laminate_server_core laminate_grpc gRPC::grpc++)
+target_link_libraries(laminate_server_grpc PUBLIC laminate_server_core laminate_study_server
+  laminate_grpc gRPC::grpc++)
 
 option(LAMINATE_SERVER_WITH_REST "Link the REST mirror (server/rest) into laminate-server" ON)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/rest/CMakeLists.txt)

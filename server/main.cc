@@ -26,8 +26,10 @@
 #include "server/core/job_manager.h"
 #include "server/executor/local_process_executor.h"
 #include "server/grpc/job_service.h"
+#include "server/grpc/study_service.h"
 #include "server/grpc/worker_service.h"
 #include "server/store/store.h"
+#include "server/studies/study_manager.h"
 #include "solver/scene_estimate.h"
 #include "spdlog/sinks/stdout_sinks.h"
 #include "spdlog/spdlog.h"
@@ -120,6 +122,10 @@ int Serve(const Flags& flags, sigset_t signals) {
   laminate::server::ThreadPool pool(static_cast<int>(std::max(4u, 2 * cores)));
   laminate::server::JobServiceImpl job_service(&manager, &pool);
   laminate::server::WorkerServiceImpl worker_service(&manager, &pool);
+  // Studies: driven from the store, so a restart resumes them.
+  laminate::server::StudyManager studies(store->get(), &manager);
+  studies.Start();
+  laminate::server::StudyServiceImpl study_service(&studies, &pool);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -128,6 +134,7 @@ int Serve(const Flags& flags, sigset_t signals) {
   builder.AddListeningPort(flags.grpc, grpc::InsecureServerCredentials(), &grpc_port);
   builder.RegisterService(&job_service);
   builder.RegisterService(&worker_service);
+  builder.RegisterService(&study_service);
   builder.SetMaxReceiveMessageSize(64 << 20);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || grpc_port == 0) {
@@ -232,6 +239,7 @@ int Serve(const Flags& flags, sigset_t signals) {
   spdlog::info("event=drain_http_stopped");
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   spdlog::info("event=drain_grpc_stopped");
+  studies.Stop();
   manager.Stop();
   (*store)->Close();
   spdlog::info("event=server_stopped");

@@ -82,6 +82,28 @@ INSERT INTO counters(name, value) VALUES ('lease_token', 0);
 ALTER TABLE jobs ADD COLUMN follows TEXT NOT NULL DEFAULT '';
 CREATE INDEX jobs_by_follows ON jobs(follows) WHERE follows <> '';
 )sql",
+      // 3: studies (server/studies). Their member runs are ordinary jobs
+      // labelled study_id = <id>, study_member = <key>; the study row holds
+      // the definition and the latest result.
+      R"sql(
+CREATE TABLE studies (
+  seq INTEGER PRIMARY KEY AUTOINCREMENT,
+  id TEXT NOT NULL UNIQUE,
+  request_id TEXT NOT NULL DEFAULT '',
+  state INTEGER NOT NULL,                  -- laminate.v1.StudyJob.State
+  study BLOB NOT NULL,                     -- serialised laminate.v1.Study
+  result BLOB,                             -- serialised laminate.v1.StudyResult
+  error TEXT NOT NULL DEFAULT '',
+  owner TEXT NOT NULL DEFAULT '',
+  create_time_us INTEGER NOT NULL,
+  end_time_us INTEGER NOT NULL DEFAULT 0,
+  members_total INTEGER NOT NULL DEFAULT 0,
+  members_finished INTEGER NOT NULL DEFAULT 0,
+  members_cached INTEGER NOT NULL DEFAULT 0
+);
+CREATE UNIQUE INDEX studies_by_request_id ON studies(request_id) WHERE request_id <> '';
+CREATE INDEX studies_by_state ON studies(state, seq);
+)sql",
   };
   return kMigrations;
 }

@@ -26,3 +26,9 @@ add_library(laminate_study_plan STATIC
   plan/stability_plan.cc)
 target_include_directories(laminate_study_plan PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(laminate_study_plan PUBLIC laminate_study_analysis laminate_convert)
+
+add_library(laminate_study_server STATIC study_store.cc study_manager.cc)
+target_include_directories(laminate_study_server PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(laminate_study_server
+  PUBLIC laminate_study_plan laminate_server_core laminate_server_store
+  PRIVATE spdlog::spdlog)

@@ -166,7 +166,7 @@ TEST(StoreTest, MigratesAVersionOneDatabase) {
   }
   auto store = Store::Open({.path = path});
   ASSERT_TRUE(store.ok()) << store.status();
-  EXPECT_EQ((*store)->schema_version(), 2);
+  EXPECT_EQ((*store)->schema_version(), static_cast<int>(SchemaMigrations().size()));
   std::optional<std::string> next;
   ASSERT_TRUE((*store)->Read([&](Db& db) -> absl::Status {
     auto r = job_store::OldestQueued(db);

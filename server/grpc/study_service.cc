@@ -1,0 +1,157 @@
+#include "server/grpc/study_service.h"
+
+#include <condition_variable>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "google/protobuf/util/time_util.h"
+#include "server/grpc/status_mapping.h"
+#include "server/grpc/unary.h"
+
+namespace laminate::server {
+namespace {
+
+// One WatchStudy call: its own thread polls the study (woken by the
+// manager's change notifications) and writes one event at a time.
+class StudyWatchReactor final : public grpc::ServerWriteReactor<v1::StudyEvent> {
+ public:
+  StudyWatchReactor(StudyManager* manager, std::string id) : manager_(manager), id_(std::move(id)) {
+    thread_ = std::thread([this] { Run(); });
+  }
+  void OnWriteDone(bool ok) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    writing_ = false;
+    if (!ok) cancelled_ = true;
+    cv_.notify_all();
+  }
+  void OnCancel() override {
+    std::lock_guard<std::mutex> lock(mu_);
+    cancelled_ = true;
+    cv_.notify_all();
+  }
+  void OnDone() override {
+    // OnDone may run inline in Finish on the watch thread itself.
+    if (thread_.get_id() == std::this_thread::get_id()) {
+      thread_.detach();
+    } else {
+      thread_.join();
+    }
+    delete this;
+  }
+
+ private:
+  // Writes `event` and waits for it to complete; false when cancelled.
+  bool Write(v1::StudyEvent event) {
+    event.set_study_id(id_);
+    event.set_sequence(++sequence_);
+    *event.mutable_time() = google::protobuf::util::TimeUtil::GetCurrentTime();
+    std::unique_lock<std::mutex> lock(mu_);
+    if (cancelled_) return false;
+    event_ = std::move(event);
+    writing_ = true;
+    lock.unlock();
+    StartWrite(&event_);
+    lock.lock();
+    cv_.wait(lock, [&] { return !writing_; });
+    return !cancelled_;
+  }
+  bool Cancelled() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return cancelled_;
+  }
+
+  void Run() {
+    int64_t generation = -1;
+    std::set<std::string> seen;  // finished member keys already reported
+    bool first = true;
+    v1::StudyJob::State last_state = v1::StudyJob::STATE_UNSPECIFIED;
+    while (true) {
+      if (Cancelled()) return Finish(grpc::Status::CANCELLED);
+      absl::StatusOr<v1::StudyJob> study = manager_->Get(id_, true);
+      if (!study.ok()) return Finish(ToGrpcStatus(study.status()));
+      auto base = [&] {
+        v1::StudyEvent e;
+        e.set_state(study->state());
+        e.set_members_total(study->members_total());
+        e.set_members_finished(study->members_finished());
+        return e;
+      };
+      if (first) {
+        v1::StudyEvent e = base();
+        e.set_message("snapshot");
+        for (const v1::MemberRun& m : study->result().members()) {
+          if (m.rejected() || m.state() == v1::Job::SUCCEEDED || m.state() == v1::Job::FAILED ||
+              m.state() == v1::Job::CANCELLED) {
+            seen.insert(m.key());
+          }
+        }
+        if (!Write(std::move(e))) return Finish(grpc::Status::CANCELLED);
+        first = false;
+      } else {
+        for (const v1::MemberRun& m : study->result().members()) {
+          const bool done = m.rejected() || m.state() == v1::Job::SUCCEEDED ||
+                            m.state() == v1::Job::FAILED || m.state() == v1::Job::CANCELLED;
+          if (!done || seen.count(m.key())) continue;
+          seen.insert(m.key());
+          v1::StudyEvent e = base();
+          *e.mutable_member() = m;
+          e.set_message("member finished");
+          if (!Write(std::move(e))) return Finish(grpc::Status::CANCELLED);
+        }
+      }
+      if (study->state() != last_state && last_state != v1::StudyJob::STATE_UNSPECIFIED) {
+        v1::StudyEvent e = base();
+        e.set_message(study->error().empty() ? study->result().message() : study->error());
+        if (!Write(std::move(e))) return Finish(grpc::Status::CANCELLED);
+      }
+      last_state = study->state();
+      if (study->state() != v1::StudyJob::RUNNING) return Finish(grpc::Status::OK);
+      generation = manager_->WaitForChange(generation, absl::Milliseconds(500));
+    }
+  }
+
+  StudyManager* const manager_;
+  const std::string id_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool writing_ = false;
+  bool cancelled_ = false;
+  v1::StudyEvent event_;
+  int64_t sequence_ = 0;
+  std::thread thread_;
+};
+
+}  // namespace
+
+grpc::ServerUnaryReactor* StudyServiceImpl::SubmitStudy(grpc::CallbackServerContext* ctx,
+                                                        const v1::SubmitStudyRequest* request,
+                                                        v1::StudyJob* response) {
+  return Unary(ctx, pool_, response, [this, request] { return manager_->Submit(*request); });
+}
+
+grpc::ServerUnaryReactor* StudyServiceImpl::GetStudy(grpc::CallbackServerContext* ctx,
+                                                     const v1::GetStudyRequest* request,
+                                                     v1::StudyJob* response) {
+  return Unary(ctx, pool_, response,
+               [this, request] { return manager_->Get(request->id(), request->omit_scene()); });
+}
+
+grpc::ServerUnaryReactor* StudyServiceImpl::ListStudies(grpc::CallbackServerContext* ctx,
+                                                        const v1::ListStudiesRequest* request,
+                                                        v1::ListStudiesResponse* response) {
+  return Unary(ctx, pool_, response, [this, request] { return manager_->List(*request); });
+}
+
+grpc::ServerUnaryReactor* StudyServiceImpl::CancelStudy(grpc::CallbackServerContext* ctx,
+                                                        const v1::CancelStudyRequest* request,
+                                                        v1::StudyJob* response) {
+  return Unary(ctx, pool_, response, [this, request] { return manager_->Cancel(request->id()); });
+}
+
+grpc::ServerWriteReactor<v1::StudyEvent>* StudyServiceImpl::WatchStudy(
+    grpc::CallbackServerContext* ctx, const v1::WatchStudyRequest* request) {
+  return new StudyWatchReactor(manager_, request->id());
+}
+
+}  // namespace laminate::server

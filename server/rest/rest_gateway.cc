@@ -25,9 +25,11 @@
 #include "grpcpp/client_context.h"
 #include "httplib.h"
 #include "laminate/v1/jobs.grpc.pb.h"
+#include "laminate/v1/study.grpc.pb.h"
 #include "server/rest/rest_request.h"
 #include "server/rest/rest_status.h"
 #include "server/rest/stream_pump.h"
+#include "server/rest/study_request.h"
 
 namespace laminate::server {
 namespace {
@@ -141,7 +143,9 @@ bool ValidMetadataValue(absl::string_view value) {
 class RestGateway::Impl {
  public:
   Impl(std::shared_ptr<grpc::Channel> channel, RestOptions options)
-      : stub_(JobService::NewStub(channel)), options_(std::move(options)) {}
+      : stub_(JobService::NewStub(channel)),
+        study_stub_(v1::StudyService::NewStub(channel)),
+        options_(std::move(options)) {}
 
   ~Impl() { Stop(); }
 
@@ -216,11 +220,14 @@ class RestGateway::Impl {
                         const v1::GetTimeSeriesRequest& request,
                         SeriesFormat format);
   void HandleMetrics(httplib::Response& res);
+  // /v1/studies... (server/rest/study_request.h).
+  void HandleStudy(const httplib::Request& http, httplib::Response& res);
   // True (and a 429 in `res`) when the stream limit is reached.
   bool RefuseStream(httplib::Response& res);
   void CountResponse(int status);
 
   std::unique_ptr<JobService::Stub> stub_;
+  std::unique_ptr<v1::StudyService::Stub> study_stub_;
   const RestOptions options_;
   httplib::Server http_;
   std::thread thread_;
@@ -372,8 +379,38 @@ void RestGateway::Impl::Unary(const httplib::Request& http,
   SendMessage(res, reply);
 }
 
+void RestGateway::Impl::HandleStudy(const httplib::Request& http, httplib::Response& res) {
+  const size_t question = http.target.find('?');
+  absl::string_view query =
+      question == std::string::npos ? absl::string_view() : absl::string_view(http.target).substr(question + 1);
+  absl::StatusOr<StudyRestRequest> parsed = ParseStudyRequest(http.method, http.path, query, http.body);
+  if (!parsed.ok()) return SendError(res, parsed.status());
+  if (!parsed->allow.empty()) {
+    res.set_header("Allow", parsed->allow);
+    return SendError(res,
+                     absl::UnimplementedError(absl::StrCat(http.method, " not allowed on ", http.path,
+                                                           " (allowed: ", parsed->allow, ")")),
+                     405);
+  }
+  if (auto* m = std::get_if<v1::SubmitStudyRequest>(&parsed->message)) {
+    return Unary<v1::StudyJob>(http, res, [&](auto* c, auto* r) { return study_stub_->SubmitStudy(c, *m, r); });
+  }
+  if (auto* m = std::get_if<v1::ListStudiesRequest>(&parsed->message)) {
+    return Unary<v1::ListStudiesResponse>(http, res,
+                                          [&](auto* c, auto* r) { return study_stub_->ListStudies(c, *m, r); });
+  }
+  if (auto* m = std::get_if<v1::GetStudyRequest>(&parsed->message)) {
+    return Unary<v1::StudyJob>(http, res, [&](auto* c, auto* r) { return study_stub_->GetStudy(c, *m, r); });
+  }
+  if (auto* m = std::get_if<v1::CancelStudyRequest>(&parsed->message)) {
+    return Unary<v1::StudyJob>(http, res, [&](auto* c, auto* r) { return study_stub_->CancelStudy(c, *m, r); });
+  }
+  SendError(res, absl::InternalError("study route without a request"));
+}
+
 void RestGateway::Impl::Handle(const httplib::Request& http,
                                httplib::Response& res) {
+  if (IsStudyPath(http.path)) return HandleStudy(http, res);
   const std::string accept = http.get_header_value("Accept");
   const std::string last_event_id = http.get_header_value("Last-Event-ID");
   HttpRequestView view;

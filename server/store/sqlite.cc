@@ -102,6 +102,10 @@ absl::StatusOr<std::unique_ptr<Db>> Db::Open(const std::string& path, bool read_
   return std::unique_ptr<Db>(new Db(raw));
 }
 
+void Db::ResetStatements() {
+  for (auto& [sql, stmt] : cache_) sqlite3_reset(stmt);
+}
+
 Db::~Db() {
   for (auto& [sql, stmt] : cache_) sqlite3_finalize(stmt);
   sqlite3_close(db_);

@@ -60,6 +60,11 @@ class Db {
   // A cached prepared statement for `sql`, reset and with bindings cleared.
   absl::StatusOr<Stmt> Prepare(const std::string& sql);
   int64_t Changes() const { return sqlite3_changes64(db_); }
+  // Resets every cached statement. A statement left mid-row keeps the
+  // connection's read transaction open, pinning the snapshot of that moment
+  // for every later read on the connection; the Store calls this after each
+  // read operation.
+  void ResetStatements();
   sqlite3* raw() const { return db_; }
 
  private:

@@ -154,6 +154,7 @@ absl::Status Store::Read(const std::function<absl::Status(Db&)>& op) {
     idle_readers_.pop_back();
   }
   absl::Status s = op(*db);
+  db->ResetStatements();
   {
     std::lock_guard<std::mutex> lock(readers_mu_);
     idle_readers_.push_back(std::move(db));

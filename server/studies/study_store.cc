@@ -33,6 +33,17 @@ absl::Status FromRow(const Stmt& s, bool with_result, v1::StudyJob* out) {
   return absl::OkStatus();
 }
 
+// Steps a one-row query to its end. A statement left mid-row keeps its
+// connection's read transaction open, and every later read on that pooled
+// connection would see the snapshot of that moment.
+absl::Status Finish(Stmt& stmt) {
+  while (true) {
+    absl::StatusOr<bool> more = stmt.Step();
+    if (!more.ok()) return more.status();
+    if (!*more) return absl::OkStatus();
+  }
+}
+
 }  // namespace
 
 absl::Status Insert(Db& db, const v1::StudyJob& study, int64_t create_time_us) {
@@ -54,6 +65,7 @@ absl::StatusOr<v1::StudyJob> Load(Db& db, const std::string& id, bool with_resul
   if (!row) return absl::NotFoundError(absl::StrCat("study ", id, " not found"));
   v1::StudyJob out;
   RETURN_IF_ERROR(FromRow(stmt, with_result, &out));
+  RETURN_IF_ERROR(Finish(stmt));
   return out;
 }
 
@@ -62,7 +74,9 @@ absl::StatusOr<std::optional<std::string>> FindByRequestId(Db& db, const std::st
   stmt.Bind(1, request_id);
   ASSIGN_OR_RETURN(bool row, stmt.Step());
   if (!row) return std::optional<std::string>();
-  return std::optional<std::string>(stmt.Text(0));
+  std::optional<std::string> id(stmt.Text(0));
+  RETURN_IF_ERROR(Finish(stmt));
+  return id;
 }
 
 absl::StatusOr<std::vector<v1::StudyJob>> List(Db& db, int64_t after_seq, int limit,

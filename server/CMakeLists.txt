@@ -13,6 +13,8 @@ target_link_libraries(laminate_server_store
   PUBLIC laminate_proto SQLite::SQLite3 absl::status absl::statusor absl::strings
          absl::str_format Threads::Threads)
 
+add_subdirectory(studies)
+
 add_library(laminate_server_core STATIC
   core/progress_hub.cc
   core/job_manager.cc
@@ -32,10 +34,11 @@ target_link_libraries(laminate_server_plots
 
 add_library(laminate_server_grpc STATIC
   grpc/job_service.cc
-  grpc/worker_service.cc)
+  grpc/worker_service.cc
+  grpc/study_service.cc)
 target_include_directories(laminate_server_grpc PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(laminate_server_grpc PUBLIC laminate_server_core laminate_grpc gRPC::grpc++
-  PRIVATE laminate_server_plots)
+target_link_libraries(laminate_server_grpc PUBLIC laminate_server_core laminate_study_server
+  laminate_grpc gRPC::grpc++ PRIVATE laminate_server_plots)
 
 option(LAMINATE_SERVER_WITH_REST "Link the REST mirror (server/rest) into laminate-server" ON)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/rest/CMakeLists.txt)

@@ -10,6 +10,8 @@ target_link_libraries(laminate_client
 add_executable(laminatectl laminatectl.cc study_client.cc)
 target_link_libraries(laminatectl PRIVATE laminate_client laminate_convert CLI11::CLI11
   absl::str_format absl::strings)
+# laminatectl plot draws a study's figures itself (the same code as REST).
+target_link_libraries(laminatectl PRIVATE laminate_server_plots)
 # Scene files are parsed by proto_convert when it is there (the same strict
 # parser and error messages as the rest of the project).
 if(TARGET laminate_convert AND EXISTS ${PROJECT_SOURCE_DIR}/proto_convert/scene_json.h)
@@ -19,3 +21,8 @@ else()
   target_compile_definitions(laminatectl PRIVATE LAMINATE_HAVE_SCENE_JSON=0)
 endif()
 install(TARGETS laminatectl RUNTIME DESTINATION bin)
+
+# The Python client (client/python): generated modules for Debian's python3.
+add_subdirectory(python)
+set(LAMINATE_PYTHON_OUT ${LAMINATE_PYTHON_OUT} PARENT_SCOPE)
+set(LAMINATE_PYTHON3 ${LAMINATE_PYTHON3} PARENT_SCOPE)

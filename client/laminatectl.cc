@@ -25,6 +25,7 @@
 #include "client/exit_codes.h"
 #include "client/job_client.h"
 #include "client/study_client.h"
+#include "server/plots/study_plots.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "google/protobuf/util/json_util.h"
@@ -499,7 +500,24 @@ struct PlotArgs {
   int snapshot = 0, ply = 0, width = 0, height = 0;
 };
 
+// A study's figure: the study from StudyService, drawn here by the same
+// code as the REST gateway's (server/plots/study_plots.h).
+absl::StatusOr<v1::Plot> StudyPlot(const Flags& flags, const std::string& id, const PlotArgs& args) {
+  StudyClient studies(grpc::CreateChannel(flags.server, grpc::InsecureChannelCredentials()));
+  absl::StatusOr<v1::StudyJob> study = studies.Get(id, /*omit_scene=*/false);
+  if (!study.ok()) return study.status();
+  absl::StatusOr<std::string> png =
+      server::RenderStudyPlot(*study, args.kind, args.width, args.height);
+  if (!png.ok()) return png.status();
+  v1::Plot plot;
+  plot.set_job_id(id);
+  plot.set_kind(args.kind);
+  plot.set_png(*std::move(png));
+  return plot;
+}
+
 int RunPlot(JobClient& client, const Flags& flags, const std::string& id, const PlotArgs& args) {
+  const bool study_kind = args.kind == "residual" || args.kind == "convergence";
   v1::GetPlotRequest request;
   request.set_id(id);
   request.set_kind(args.kind);
@@ -507,7 +525,7 @@ int RunPlot(JobClient& client, const Flags& flags, const std::string& id, const 
   request.set_ply(args.ply);
   request.set_width_px(args.width);
   request.set_height_px(args.height);
-  absl::StatusOr<v1::Plot> plot = client.GetPlot(request);
+  absl::StatusOr<v1::Plot> plot = study_kind ? StudyPlot(flags, id, args) : client.GetPlot(request);
   if (!plot.ok()) return Fail(plot.status());
   std::ofstream out(args.out, std::ios::binary | std::ios::trunc);
   out.write(plot->png().data(), static_cast<std::streamsize>(plot->png().size()));
@@ -518,6 +536,8 @@ int RunPlot(JobClient& client, const Flags& flags, const std::string& id, const 
                  "\"time_s\":%.9g,\"snapshots\":%d}\n",
                  plot->job_id(), plot->kind(), args.out, plot->png().size(), plot->time_s(),
                  plot->snapshots());
+  } else if (study_kind) {
+    absl::PrintF("%s: %s of study %s, %d bytes\n", args.out, plot->kind(), id, plot->png().size());
   } else {
     absl::PrintF("%s: %s of job %s at t = %.6g s (snapshot %d of %d), %d bytes\n", args.out,
                  plot->kind(), plot->job_id(), plot->time_s(), args.snapshot, plot->snapshots(),
@@ -660,12 +680,14 @@ int Main(int argc, char** argv) {
 
   PlotArgs plot_args;
   CLI::App* plot = app.add_subcommand(
-      "plot", "Write a figure of a finished job as PNG (snapshot maps)");
-  plot->add_option("id", id, "Job id")->required();
+      "plot", "Write a figure of a finished job or of a study as PNG");
+  plot->add_option("id", id, "Job id (deflection, delamination) or study id (residual, convergence)")
+      ->required();
   plot->add_option("--kind", plot_args.kind,
-                   "deflection (z displacement of --ply) or delamination "
-                   "(debonded nodes of interface --ply)")
-      ->check(CLI::IsMember({"deflection", "delamination"}))
+                   "deflection (z displacement of --ply) or delamination (debonded nodes of "
+                   "interface --ply) of a job; residual (V_r against V_i with eq. (12) and the "
+                   "Lambert-Jonas fit) or convergence (error against run time) of a study")
+      ->check(CLI::IsMember({"deflection", "delamination", "residual", "convergence"}))
       ->capture_default_str();
   plot->add_option("-o,--output", plot_args.out, "PNG file to write")->required();
   plot->add_option("--snapshot", plot_args.snapshot,

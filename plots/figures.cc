@@ -68,7 +68,7 @@ absl::StatusOr<std::string> RenderConvergenceFigure(const ConvergenceFigure& f) 
   chart.log_x = chart.log_y = true;
   chart.legend_right = true;  // errors fall to the right
   chart.width_px = f.width_px, chart.height_px = f.height_px;
-  Curve est{"estimated (Richardson)", {}, {}, false, 9}, tru{"true (exact answer)", {}, {}, false, 1};
+  Curve est{f.estimated_label, {}, {}, false, 9}, tru{"true (exact answer)", {}, {}, false, 1};
   Curve est_pts{"", {}, {}, true, 9}, tru_pts{"", {}, {}, true, 1};
   for (const ConvergencePoint& p : f.levels) {
     if (p.wall_time_s > 0 && p.estimated_error > 0) {
@@ -81,8 +81,8 @@ absl::StatusOr<std::string> RenderConvergenceFigure(const ConvergenceFigure& f) 
   if (est.x.empty() && tru.x.empty()) {
     return absl::InvalidArgumentError("levels: no level has a positive wall time and error");
   }
-  est_pts.x = est.x, est_pts.y = est.y, est_pts.label = "levels (estimated)";
-  tru_pts.x = tru.x, tru_pts.y = tru.y, tru_pts.label = "levels (true)";
+  est_pts.x = est.x, est_pts.y = est.y, est_pts.label = "levels";
+  tru_pts.x = tru.x, tru_pts.y = tru.y, tru_pts.label = "levels (exact)";
   for (Curve* c : {&est, &est_pts, &tru, &tru_pts})
     if (!c->x.empty()) chart.curves.push_back(*c);
   return RenderChart(chart);

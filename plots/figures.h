@@ -48,6 +48,9 @@ struct ConvergencePoint {
 };
 struct ConvergenceFigure {
   std::string title = "Error against run time", quantity = "quantity";
+  // Legend of the estimated_error curve (e.g. a difference to the finest
+  // level when there is no Richardson estimate).
+  std::string estimated_label = "estimated (Richardson)";
   std::vector<ConvergencePoint> levels;
   int width_px = 800, height_px = 600;
 };

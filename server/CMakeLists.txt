@@ -27,7 +27,7 @@ target_link_libraries(laminate_server_core
   PRIVATE spdlog::spdlog)
 
 # A job's figures (snapshot maps) from its protos, drawn by plots/.
-add_library(laminate_server_plots STATIC plots/job_plots.cc)
+add_library(laminate_server_plots STATIC plots/job_plots.cc plots/study_plots.cc)
 target_include_directories(laminate_server_plots PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(laminate_server_plots
   PUBLIC laminate_proto absl::statusor PRIVATE laminate_plots absl::strings absl::str_format)

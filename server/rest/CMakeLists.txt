@@ -3,7 +3,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # Pure request translation: no HTTP library, no I/O (unit tests and fuzzing).
-add_library(laminate_rest_request STATIC rest_request.cc rest_status.cc study_request.cc)
+add_library(laminate_rest_request STATIC rest_request.cc rest_status.cc study_request.cc
+  study_plot_request.cc)
 target_include_directories(laminate_rest_request PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(laminate_rest_request
   PUBLIC laminate_proto absl::status absl::statusor absl::strings
@@ -13,5 +14,5 @@ add_library(laminate_rest STATIC rest_gateway.cc)
 target_include_directories(laminate_rest PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(laminate_rest
   PUBLIC laminate_grpc absl::statusor
-  PRIVATE laminate_rest_request PkgConfig::CPP_HTTPLIB absl::synchronization
+  PRIVATE laminate_rest_request laminate_server_plots PkgConfig::CPP_HTTPLIB absl::synchronization
           absl::time absl::strings Threads::Threads)

@@ -26,9 +26,11 @@
 #include "httplib.h"
 #include "laminate/v1/jobs.grpc.pb.h"
 #include "laminate/v1/study.grpc.pb.h"
+#include "server/plots/study_plots.h"
 #include "server/rest/rest_request.h"
 #include "server/rest/rest_status.h"
 #include "server/rest/stream_pump.h"
+#include "server/rest/study_plot_request.h"
 #include "server/rest/study_request.h"
 
 namespace laminate::server {
@@ -222,6 +224,7 @@ class RestGateway::Impl {
   void HandleMetrics(httplib::Response& res);
   // /v1/studies... (server/rest/study_request.h).
   void HandleStudy(const httplib::Request& http, httplib::Response& res);
+  void HandleStudyPlot(const httplib::Request& http, httplib::Response& res);
   // True (and a 429 in `res`) when the stream limit is reached.
   bool RefuseStream(httplib::Response& res);
   void CountResponse(int status);
@@ -408,8 +411,37 @@ void RestGateway::Impl::HandleStudy(const httplib::Request& http, httplib::Respo
   SendError(res, absl::InternalError("study route without a request"));
 }
 
+// GET /v1/studies/{id}/plots/{kind}.png: the study from StudyService,
+// drawn here (server/plots/study_plots.h, the same code as laminatectl's).
+void RestGateway::Impl::HandleStudyPlot(const httplib::Request& http, httplib::Response& res) {
+  const size_t question = http.target.find('?');
+  const absl::string_view query =
+      question == std::string::npos ? absl::string_view() : absl::string_view(http.target).substr(question + 1);
+  absl::StatusOr<StudyPlotRequest> parsed = ParseStudyPlotRequest(http.method, http.path, query);
+  if (!parsed.ok()) {
+    if (absl::IsUnimplemented(parsed.status())) {
+      res.set_header("Allow", "GET");
+      return SendError(res, parsed.status(), 405);
+    }
+    return SendError(res, parsed.status());
+  }
+  grpc::ClientContext context;
+  if (absl::Status s = Prepare(http, &context, /*unary=*/true); !s.ok()) return SendError(res, s);
+  CallRegistration registration(this, &context);
+  v1::GetStudyRequest get;
+  get.set_id(parsed->study_id);
+  v1::StudyJob study;
+  grpc::Status status = study_stub_->GetStudy(&context, get, &study);
+  if (!status.ok()) return SendError(res, FromGrpc(status));
+  absl::StatusOr<std::string> png =
+      RenderStudyPlot(study, parsed->kind, parsed->width_px, parsed->height_px);
+  if (!png.ok()) return SendError(res, png.status());
+  res.set_content(*png, "image/png");
+}
+
 void RestGateway::Impl::Handle(const httplib::Request& http,
                                httplib::Response& res) {
+  if (IsStudyPlotPath(http.path)) return HandleStudyPlot(http, res);
   if (IsStudyPath(http.path)) return HandleStudy(http, res);
   const std::string accept = http.get_header_value("Accept");
   const std::string last_event_id = http.get_header_value("Last-Event-ID");

@@ -143,5 +143,70 @@ TEST_F(PlotRoundTripTest, MapsOverRestAndLaminatectl) {
   EXPECT_NE(width->body.find("width_px"), std::string::npos) << width->body;
 }
 
+// POSTs a study (its JSON body: "{\"study\": {...}}") and polls it to its end.
+std::string RunStudy(httplib::Client& cli, const std::string& kind_json) {
+  const std::string body = std::string("{\"study\": {\"name\": \"plots\", \"scene\": ") + kScene +
+                           ", " + kind_json + "}}";
+  auto r = cli.Post("/v1/studies", body, "application/json");
+  EXPECT_TRUE(r && r->status == 200) << (r ? r->body : "no response");
+  if (!r || r->status != 200) return "";
+  const std::string id = Field(r->body, "id");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(180);
+  std::string state;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto g = cli.Get(("/v1/studies/" + id).c_str());
+    state = g ? Field(g->body, "state") : "";
+    if (state == "SUCCEEDED" || state == "FAILED" || state == "CANCELLED") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_EQ(state, "SUCCEEDED");
+  return id;
+}
+
+TEST_F(PlotRoundTripTest, StudyFiguresOverRestAndLaminatectl) {
+  const std::string sweep =
+      RunStudy(*cli_, R"("velocity_sweep": {"velocities_m_s": [100, 200, 300, 400, 500]})");
+  ASSERT_FALSE(sweep.empty());
+  auto res = cli_->Get(("/v1/studies/" + sweep + "/plots/residual.png").c_str());
+  ASSERT_TRUE(res);
+  ASSERT_EQ(res->status, 200) << res->body;
+  EXPECT_EQ(res->get_header_value("Content-Type"), "image/png");
+  int w = 0, h = 0;
+  ASSERT_TRUE(DecodePng(res->body, &w, &h));
+  EXPECT_EQ(w, 800);
+  EXPECT_EQ(h, 600);
+  // laminatectl draws the same bytes from the same StudyJob.
+  const std::string out = dir_.path() + "/residual.png";
+  const std::string cmd = std::string(LAMINATECTL_PATH) + " --server " + server_->grpc_address() +
+                          " plot " + sweep + " --kind residual -o " + out + " > " + dir_.path() +
+                          "/ctl2.txt 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream f(out, std::ios::binary);
+  std::stringstream bytes;
+  bytes << f.rdbuf();
+  EXPECT_EQ(bytes.str(), res->body);
+  // A sweep has no convergence figure: 400 naming the kind... (failed precondition).
+  auto conv = cli_->Get(("/v1/studies/" + sweep + "/plots/convergence.png").c_str());
+  ASSERT_TRUE(conv);
+  EXPECT_GE(conv->status, 400);
+  EXPECT_NE(conv->body.find("kind"), std::string::npos) << conv->body;
+  auto bad = cli_->Get(("/v1/studies/" + sweep + "/plots/residual.png?width=x").c_str());
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->status, 400);
+  EXPECT_NE(bad->body.find("width"), std::string::npos) << bad->body;
+
+  // A step-refinement convergence study: error against run time.
+  const std::string study = RunStudy(
+      *cli_, R"("convergence": {"refine": "TIME_STEP", "time_step_factors": [0.5, 0.25, 0.125],
+                "quantity": "MAX_DEFLECTION"})");
+  ASSERT_FALSE(study.empty());
+  auto c = cli_->Get(("/v1/studies/" + study + "/plots/convergence.png?width=640&height=480").c_str());
+  ASSERT_TRUE(c);
+  ASSERT_EQ(c->status, 200) << c->body;
+  ASSERT_TRUE(DecodePng(c->body, &w, &h));
+  EXPECT_EQ(w, 640);
+  EXPECT_EQ(h, 480);
+}
+
 }  // namespace
 }  // namespace laminate::testing

@@ -18,6 +18,11 @@ packages=(
   libcpp-httplib-dev libcli11-dev libspdlog-dev libfmt-dev
   # the smoke scripts parse JSON and talk HTTP
   curl jq python3
+  # figures (PLplot's pngcairo driver); PNG decoding in the figure tests
+  libplplot-dev plplot-driver-cairo libpng-dev
+  # the Python client (generated with protobuf-compiler-grpc's grpc_python_plugin)
+  # and its Optuna example, for Debian's own /usr/bin/python3
+  python3-grpcio python3-protobuf python3-optuna
 )
 if [[ "${1:-}" == "--slurm" ]]; then
   packages+=(slurmctld slurmd slurm-client munge)

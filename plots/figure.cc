@@ -77,6 +77,7 @@ absl::StatusOr<std::string> RenderChart(const XYChart& chart) {
   // Axis ranges over every finite (and, on log axes, positive) value.
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   std::vector<std::vector<PLFLT>> xs(chart.curves.size()), ys(chart.curves.size());
+  std::vector<std::vector<std::string>> texts_at(chart.curves.size());
   for (size_t c = 0; c < chart.curves.size(); ++c) {
     const Curve& cv = chart.curves[c];
     if (cv.x.size() != cv.y.size()) {
@@ -95,6 +96,7 @@ absl::StatusOr<std::string> RenderChart(const XYChart& chart) {
         y = std::log10(y);
       }
       xs[c].push_back(x), ys[c].push_back(y);
+      texts_at[c].push_back(i < cv.point_labels.size() ? cv.point_labels[i] : std::string());
       x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
     }
   }
@@ -106,6 +108,12 @@ absl::StatusOr<std::string> RenderChart(const XYChart& chart) {
   };
   pad(x0, x1, chart.log_x);
   pad(y0, y1, chart.log_y);
+  // A log axis spanning less than a decade would show at most one label:
+  // widen it to the enclosing decades.
+  if (chart.log_x && x1 - x0 < 1) x0 = std::floor(x0), x1 = std::ceil(x1);
+  if (chart.log_y && y1 - y0 < 1) y0 = std::floor(y0), y1 = std::ceil(y1);
+  if (chart.log_x && x1 - x0 < 1) x1 = x0 + 1;
+  if (chart.log_y && y1 - y0 < 1) y1 = y0 + 1;
 
   PngStream png(chart.width_px, chart.height_px);
   pladv(0);
@@ -129,15 +137,22 @@ absl::StatusOr<std::string> RenderChart(const XYChart& chart) {
         plschr(0, 1.2);
         plstring(static_cast<PLINT>(xs[c].size()), xs[c].data(), ys[c].data(), kPointGlyph);
         plschr(0, 0.9);
+        // Labels a little right of and above each point.
+        const double dx = 0.015 * (x1 - x0), dy = 0.02 * (y1 - y0);
+        for (size_t i = 0; i < xs[c].size(); ++i) {
+          if (!texts_at[c][i].empty()) plptex(xs[c][i] + dx, ys[c][i] + dy, 1, 0, 0, texts_at[c][i].c_str());
+        }
       } else {
         plwidth(2.0);
+        pllsty(cv.line_style);
         plline(static_cast<PLINT>(xs[c].size()), xs[c].data(), ys[c].data());
+        pllsty(1);
         plwidth(1.0);
       }
     }
     opt.push_back(cv.points ? PL_LEGEND_SYMBOL : PL_LEGEND_LINE);
     colours.push_back(cv.colour);
-    styles.push_back(1);
+    styles.push_back(cv.line_style);
     widths.push_back(2.0);
     symbols_colours.push_back(cv.colour);
     scales.push_back(1.2);

@@ -22,6 +22,8 @@ struct Curve {
   std::vector<double> x, y;
   bool points = false;  // markers at the data; otherwise a line through them
   int colour = 1;       // PLplot cmap0 index: 1 red, 3 green, 9 blue, 15 black ...
+  int line_style = 1;   // PLplot pllsty: 1 solid, 2 short dashes, ...
+  std::vector<std::string> point_labels;  // optional, one per point, written beside it
 };
 
 struct XYChart {

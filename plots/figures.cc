@@ -44,13 +44,19 @@ absl::StatusOr<std::string> RenderResidualFigure(const ResidualFigure& f) {
   };
   if (f.published) {
     chart.curves.push_back(sample([&](double v) { return EnergyFractionResidual(*f.published, v); },
-                                  Curve{absl::StrFormat("eq. (12), k = %.5g, c = %.4g", f.published->k,
-                                                        f.published->c),
+                                  Curve{absl::StrFormat("eq. (12) as published: k = %.5g, c = %.4g",
+                                                        f.published->k, f.published->c),
                                         {}, {}, false, 15}));
+  }
+  if (f.fitted) {
+    chart.curves.push_back(sample([&](double v) { return EnergyFractionResidual(*f.fitted, v); },
+                                  Curve{absl::StrFormat("eq. (12) fitted: k = %.4g, c = %.4g", f.fitted->k,
+                                                        f.fitted->c),
+                                        {}, {}, false, 15, 2}));
   }
   if (f.lambert_jonas) {
     chart.curves.push_back(sample([&](double v) { return LambertJonasResidual(*f.lambert_jonas, v); },
-                                  Curve{absl::StrFormat("Lambert-Jonas, V#dbl#u = %.1f m/s, p = %.2f",
+                                  Curve{absl::StrFormat("Lambert-Jonas fit: V#dbl#u = %.1f m/s, p = %.2f",
                                                         f.lambert_jonas->v_bl_m_s, f.lambert_jonas->p),
                                         {}, {}, false, 3}));
   }
@@ -70,12 +76,16 @@ absl::StatusOr<std::string> RenderConvergenceFigure(const ConvergenceFigure& f) 
   chart.width_px = f.width_px, chart.height_px = f.height_px;
   Curve est{f.estimated_label, {}, {}, false, 9}, tru{"true (exact answer)", {}, {}, false, 1};
   Curve est_pts{"", {}, {}, true, 9}, tru_pts{"", {}, {}, true, 1};
+  bool any_estimate = false;  // labels go on one of the two curves
+  for (const ConvergencePoint& p : f.levels) any_estimate |= p.wall_time_s > 0 && p.estimated_error > 0;
   for (const ConvergencePoint& p : f.levels) {
     if (p.wall_time_s > 0 && p.estimated_error > 0) {
       est.x.push_back(p.wall_time_s), est.y.push_back(p.estimated_error);
+      est_pts.point_labels.push_back(p.label);
     }
     if (p.wall_time_s > 0 && p.true_error > 0) {
       tru.x.push_back(p.wall_time_s), tru.y.push_back(p.true_error);
+      if (!any_estimate) tru_pts.point_labels.push_back(p.label);
     }
   }
   if (est.x.empty() && tru.x.empty()) {

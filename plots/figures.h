@@ -32,6 +32,7 @@ struct ResidualFigure {
   std::string title = "Residual velocity";
   std::vector<ResidualPoint> points;
   std::optional<EnergyFractionLaw> published;  // eq. (12) as published
+  std::optional<EnergyFractionLaw> fitted;     // eq. (12) refitted to the points (dashed)
   std::optional<LambertJonas> lambert_jonas;   // fitted to the points
   int width_px = 800, height_px = 600;
 };

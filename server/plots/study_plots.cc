@@ -43,6 +43,14 @@ absl::StatusOr<std::string> RenderStudyPlot(const v1::StudyJob& study, const std
           FitParameter(fit, "v_bl_m_s", &lj.v_bl_m_s)) {
         f.lambert_jonas = lj;
       }
+      plots::EnergyFractionLaw fitted;
+      const v1::Fit& ef = r.velocity_sweep().energy_fraction();
+      if (FitParameter(ef, "k", &fitted.k) && FitParameter(ef, "c", &fitted.c)) {
+        if (study.study().scene().projectile().mass_kg() > 0) {
+          fitted.projectile_mass_kg = study.study().scene().projectile().mass_kg();
+        }
+        f.fitted = fitted;
+      }
     } else {
       // Any other kind (ballistic limit, ...): its member runs.
       for (const v1::MemberRun& m : r.members()) {
@@ -77,7 +85,9 @@ absl::StatusOr<std::string> RenderStudyPlot(const v1::StudyJob& study, const std
     for (const v1::ConvergenceLevel& l : c.levels()) {
       f.levels.push_back({l.wall_time_s(), l.has_estimated_error() ? l.estimated_error() : 0.0,
                           l.has_true_error() ? l.true_error() : 0.0,
-                          absl::StrFormat("%g", l.parameter())});
+                          c.refine() == v1::TIME_STEP
+                              ? absl::StrFormat("%g x", l.parameter())
+                              : absl::StrFormat("%g mm", 1e3 * l.parameter())});
     }
     if (!c.converges() && c.levels_size() >= 2) {
       // No Richardson estimate (the study says why in its verdict): show

@@ -40,16 +40,32 @@ SCENE = {
 }
 
 
+# An elastic woven sheet pushed at 1 m/s for 15 ms: runs for seconds, so
+# that its worker can be killed mid-run.
+LONG_SCENE = {
+    "name": "python client long",
+    "materials": [{"name": "yarn", "law": "ELASTIC", "elastic_modulus_pa": 74e9, "density_kg_m3": 1440}],
+    "plies": [{"kind": "WOVEN", "fibre_material": 0, "element_length_m": 1e-3,
+               "areal_density_kg_m2": 0.2, "fibre_mass_fraction": 1.0}],
+    "target": {"size_x_m": 0.06, "size_y_m": 0.06,
+               "clamped_edges": ["X_MIN", "X_MAX", "Y_MIN", "Y_MAX"]},
+    "symmetry": "QUARTER",
+    "projectile": {"diameter_m": 5e-3, "mass_kg": 3.5e-3, "velocity_m_s": 1,
+                   "prescribed_velocity": True},
+    "controls": {"end_time_s": 15e-3, "max_energy_residual": 1e30},
+}
+
+
 class Server:
     """laminate-server on 127.0.0.1 (ports chosen by the kernel), temp DB."""
 
-    def __init__(self):
+    def __init__(self, extra_args=(), workers=2):
         self.dir = tempfile.TemporaryDirectory(prefix="laminate-py-")
         self.log = open(os.path.join(self.dir.name, "server.log"), "w")
         self.proc = subprocess.Popen(
             [os.environ["LAMINATE_SERVER_PATH"], "--db", os.path.join(self.dir.name, "l.db"),
-             "--grpc", "127.0.0.1:0", "--http", "127.0.0.1:0", "--workers", "2",
-             "--worker-path", os.environ["LAMINATE_WORKER_PATH"]],
+             "--grpc", "127.0.0.1:0", "--http", "127.0.0.1:0", "--workers", str(workers),
+             "--worker-path", os.environ["LAMINATE_WORKER_PATH"], *extra_args],
             stdout=subprocess.PIPE, stderr=self.log, text=True)
         self.grpc = self.http = None
         deadline = time.monotonic() + 20
@@ -180,6 +196,39 @@ class ClientTest(unittest.TestCase):
                                   if r.perforated else 0.0)
             self.assertAlmostEqual(t.value, expected, places=12)
         self.assertEqual(study.best_value, min(t.value for t in study.trials))
+
+
+class WorkerLostTest(unittest.TestCase):
+    """A worker killed mid-run with no attempt left: the job FAILS as
+    INFRASTRUCTURE, which the client reports as RetryableError."""
+
+    def test_lost_worker_is_retryable(self):
+        server = Server(["--max-attempts", "1", "--lease-seconds", "2"], workers=1)
+        try:
+            client = Client(server.grpc, retries=2, backoff_s=0.05)
+            job_id = client.submit(LONG_SCENE)
+            # The RUNNING state change says "attempt 1 on worker HOST:PID:RANDOM".
+            from laminate.v1 import jobs_pb2, jobs_pb2_grpc
+            channel = grpc.insecure_channel(server.grpc)
+            stub = jobs_pb2_grpc.JobServiceStub(channel)
+            worker = ""
+            for event in stub.WatchJob(jobs_pb2.WatchJobRequest(id=job_id), timeout=60):
+                if event.WhichOneof("kind") == "state_change" and "on worker " in event.state_change.message:
+                    worker = event.state_change.message.split("on worker ")[-1]
+                    break
+            channel.close()
+            self.assertTrue(worker, "the job never ran")
+            pid = int(worker.split(":")[-2])
+            os.kill(pid, 9)
+            job = client.wait(job_id, timeout_s=60)
+            self.assertEqual(job.state, job.FAILED)
+            with self.assertRaises(RetryableError) as e:
+                client.result(job_id)
+            self.assertIn("INFRASTRUCTURE", str(e.exception))
+            self.assertNotIsInstance(e.exception, NumericalFailure)
+            client.close()
+        finally:
+            server.stop()
 
 
 class socket_closed_port:

@@ -276,14 +276,16 @@ std::string StudyTable(const v1::StudyJob& job) {
       std::vector<std::vector<std::string>> rows = {
           {"case", "expected", "ended", "ok", "energy residual", "dt/dt_crit", "reason"}};
       for (const auto& row : s.rows()) {
+        const bool pending = row.not_applicable().empty() && !row.rejected() && row.job_id().empty();
         std::string ended = !row.not_applicable().empty() ? "n/a"
                             : row.rejected()              ? "REFUSED"
+                            : pending                     ? "pending"
                                                           : absl::StrCat(v1::Job::State_Name(row.state()), " ",
                                                                          OutcomeName(row.outcome()));
         std::string reason = !row.not_applicable().empty() ? row.not_applicable() : row.reason();
         if (reason.size() > 90) reason = reason.substr(0, 87) + "...";
         rows.push_back({row.name(), v1::StabilityExpectation_Name(row.expected()), ended,
-                        row.as_expected() ? "yes" : "NO", Num(row.energy_residual(), "%.3g"),
+                        pending ? "-" : row.as_expected() ? "yes" : "NO", Num(row.energy_residual(), "%.3g"),
                         row.stable_time_step_s() > 0 ? Num(row.time_step_s() / row.stable_time_step_s(), "%.3g") : "-",
                         reason});
       }
@@ -294,7 +296,10 @@ std::string StudyTable(const v1::StudyJob& job) {
     default:
       break;
   }
-  if (!r.message().empty()) absl::StrAppend(&out, "  ", r.message(), "\n");
+  // The convergence verdict and the stability count are printed above.
+  if (!r.message().empty() && !r.has_convergence() && !r.has_stability() && !r.has_ballistic_limit()) {
+    absl::StrAppend(&out, "  ", r.message(), "\n");
+  }
   return out;
 }
 

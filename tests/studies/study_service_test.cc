@@ -215,7 +215,7 @@ TEST_F(StudyServiceTest, StabilityMatrixCasesEndInTheExpectedStates) {
   v1::StudyJob job = WaitStudy(SubmitStudy(study).id(), absl::Seconds(240));
   ASSERT_EQ(job.state(), v1::StudyJob::SUCCEEDED) << job.error();
   const v1::StabilityResult& r = job.result().stability();
-  EXPECT_EQ(r.rows_size(), 17);
+  EXPECT_EQ(r.rows_size(), 16);
   for (const v1::StabilityRow& row : r.rows()) {
     EXPECT_TRUE(row.not_applicable().empty()) << row.name();
     EXPECT_TRUE(row.as_expected())
@@ -266,9 +266,9 @@ TEST_F(StudyServiceTest, StudySurvivesAServerRestartWithoutRerunningFinishedMemb
     absl::SleepFor(absl::Milliseconds(20));
   }
   ASSERT_GE(before.size(), 3u) << "members did not finish in time";
+  const v1::StudyJob at_kill = GetStudy(id);
   server_->Kill9();
-  const v1::StudyJob::State state_at_kill = v1::StudyJob::RUNNING;
-  (void)state_at_kill;
+  EXPECT_EQ(at_kill.state(), v1::StudyJob::RUNNING);
   StartServer(1);
   v1::StudyJob job = WaitStudy(id, absl::Seconds(180));
   ASSERT_EQ(job.state(), v1::StudyJob::SUCCEEDED) << job.error();

@@ -11,6 +11,7 @@
 #include "server/studies/analysis/richardson.h"
 #include "server/studies/plan/plan_util.h"
 #include "server/studies/plan/study_plan.h"
+#include "server/studies/scene/field_path.h"
 #include "server/studies/scene/refine.h"
 
 namespace laminate::studies {
@@ -50,6 +51,7 @@ double Quantity(v1::QuantityOfInterest q, const v1::MemberRun& m, std::string* w
 absl::StatusOr<PlanStep> PlanConvergence(const v1::Convergence& spec, const v1::Scene& scene,
                                          const Members& members, const std::string& prefix) {
   std::vector<double> levels;
+  std::vector<double> given;
   const bool by_length = spec.refine() == v1::ELEMENT_LENGTH;
   if (by_length) {
     levels.assign(spec.element_lengths_m().begin(), spec.element_lengths_m().end());
@@ -62,6 +64,14 @@ absl::StatusOr<PlanStep> PlanConvergence(const v1::Convergence& spec, const v1::
   if (levels.size() < 3) {
     return absl::InvalidArgumentError(absl::StrFormat("%s: at least 3 levels (%d given)", field,
                                                       static_cast<int>(levels.size())));
+  }
+  given = levels;
+  for (int a = 0; a < spec.per_level_size(); ++a) {
+    if (spec.per_level(a).values_size() != static_cast<int>(levels.size())) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "convergence.per_level[%d].values: one value per level (%d levels, %d values)", a,
+          static_cast<int>(levels.size()), spec.per_level(a).values_size()));
+    }
   }
   std::sort(levels.begin(), levels.end(), std::greater<double>());
   for (size_t i = 0; i + 1 < levels.size(); ++i) {
@@ -85,9 +95,30 @@ absl::StatusOr<PlanStep> PlanConvergence(const v1::Convergence& spec, const v1::
   std::vector<double> h, a;
   std::string level_problem;
   for (size_t i = 0; i < levels.size(); ++i) {
+    // The per-level settings follow the level as given (before sorting),
+    // and come first: they may change what the refinement checks.
+    v1::Scene level_scene = scene;
+    const size_t k = std::find(given.begin(), given.end(), levels[i]) - given.begin();
+    for (int a = 0; a < spec.per_level_size(); ++a) {
+      const v1::ParameterAxis& axis = spec.per_level(a);
+      double value = axis.values(static_cast<int>(k));
+      if (axis.relative()) {
+        absl::StatusOr<double> base = GetNumericField(level_scene, axis.path());
+        if (!base.ok()) {
+          return absl::InvalidArgumentError(
+              absl::StrFormat("convergence.per_level[%d].path: %s", a, base.status().message()));
+        }
+        value *= *base;
+      }
+      absl::Status set = SetNumericField(&level_scene, axis.path(), value);
+      if (!set.ok()) {
+        return absl::InvalidArgumentError(
+            absl::StrFormat("convergence.per_level[%d].path: %s", a, set.message()));
+      }
+    }
     absl::StatusOr<v1::Scene> s = by_length
-                                      ? WithElementLength(scene, levels[i], spec.time_step_safety())
-                                      : WithTimeStepFactor(scene, levels[i]);
+                                      ? WithElementLength(level_scene, levels[i], spec.time_step_safety())
+                                      : WithTimeStepFactor(level_scene, levels[i]);
     if (!s.ok()) {
       return absl::InvalidArgumentError(absl::StrFormat("%s[%d]: %s", field, static_cast<int>(i),
                                                         s.status().message()));

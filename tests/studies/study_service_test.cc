@@ -298,5 +298,39 @@ TEST_F(StudyServiceTest, StudySurvivesAServerRestartWithoutRerunningFinishedMemb
   EXPECT_LE(r.high_m_s() - r.low_m_s(), 20);
 }
 
+// CancelStudy ends the study and its unfinished members; the driver does not
+// submit anything for it afterwards.
+TEST_F(StudyServiceTest, CancelEndsTheStudyAndItsOpenMembers) {
+  StartServer(1);
+  v1::Study study;
+  *study.mutable_scene() = testing::SmallLaminate(100e-6);
+  study.mutable_scene()->mutable_plies(0)->set_element_length_m(0.5e-3);
+  study.mutable_scene()->mutable_plies(1)->set_element_length_m(0.5e-3);
+  study.mutable_velocity_sweep()->mutable_range()->set_start(200);
+  study.mutable_velocity_sweep()->mutable_range()->set_stop(2000);
+  study.mutable_velocity_sweep()->mutable_range()->set_count(12);
+  const std::string id = SubmitStudy(study).id();
+  const absl::Time deadline = absl::Now() + absl::Seconds(60);
+  while (absl::Now() < deadline && static_cast<int>(MemberJobs(id).size()) < 12) {
+    absl::SleepFor(absl::Milliseconds(20));
+  }
+  v1::CancelStudyRequest req;
+  req.set_id(id);
+  v1::StudyJob cancelled;
+  grpc::Status s = Rpc([&](grpc::ClientContext* c) { return studies_->CancelStudy(c, req, &cancelled); });
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_EQ(cancelled.state(), v1::StudyJob::CANCELLED);
+  int open = 0, cancelled_members = 0;
+  for (const v1::Job& j : MemberJobs(id)) {
+    open += j.state() == v1::Job::QUEUED;
+    cancelled_members += j.state() == v1::Job::CANCELLED;
+  }
+  EXPECT_EQ(open, 0);
+  EXPECT_GT(cancelled_members, 0);
+  absl::SleepFor(absl::Milliseconds(600));  // three driver ticks
+  EXPECT_EQ(GetStudy(id).state(), v1::StudyJob::CANCELLED);
+  EXPECT_EQ(static_cast<int>(MemberJobs(id).size()), 12);
+}
+
 }  // namespace
 }  // namespace laminate

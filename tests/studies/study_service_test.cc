@@ -215,7 +215,7 @@ TEST_F(StudyServiceTest, StabilityMatrixCasesEndInTheExpectedStates) {
   v1::StudyJob job = WaitStudy(SubmitStudy(study).id(), absl::Seconds(240));
   ASSERT_EQ(job.state(), v1::StudyJob::SUCCEEDED) << job.error();
   const v1::StabilityResult& r = job.result().stability();
-  EXPECT_EQ(r.rows_size(), 17);
+  EXPECT_EQ(r.rows_size(), 16);
   for (const v1::StabilityRow& row : r.rows()) {
     EXPECT_TRUE(row.not_applicable().empty()) << row.name();
     EXPECT_TRUE(row.as_expected())
@@ -266,9 +266,9 @@ TEST_F(StudyServiceTest, StudySurvivesAServerRestartWithoutRerunningFinishedMemb
     absl::SleepFor(absl::Milliseconds(20));
   }
   ASSERT_GE(before.size(), 3u) << "members did not finish in time";
+  const v1::StudyJob at_kill = GetStudy(id);
   server_->Kill9();
-  const v1::StudyJob::State state_at_kill = v1::StudyJob::RUNNING;
-  (void)state_at_kill;
+  EXPECT_EQ(at_kill.state(), v1::StudyJob::RUNNING);
   StartServer(1);
   v1::StudyJob job = WaitStudy(id, absl::Seconds(180));
   ASSERT_EQ(job.state(), v1::StudyJob::SUCCEEDED) << job.error();
@@ -296,6 +296,40 @@ TEST_F(StudyServiceTest, StudySurvivesAServerRestartWithoutRerunningFinishedMemb
   const v1::BallisticLimitResult& r = job.result().ballistic_limit();
   EXPECT_TRUE(r.converged()) << r.message();
   EXPECT_LE(r.high_m_s() - r.low_m_s(), 20);
+}
+
+// CancelStudy ends the study and its unfinished members; the driver does not
+// submit anything for it afterwards.
+TEST_F(StudyServiceTest, CancelEndsTheStudyAndItsOpenMembers) {
+  StartServer(1);
+  v1::Study study;
+  *study.mutable_scene() = testing::SmallLaminate(100e-6);
+  study.mutable_scene()->mutable_plies(0)->set_element_length_m(0.5e-3);
+  study.mutable_scene()->mutable_plies(1)->set_element_length_m(0.5e-3);
+  study.mutable_velocity_sweep()->mutable_range()->set_start(200);
+  study.mutable_velocity_sweep()->mutable_range()->set_stop(2000);
+  study.mutable_velocity_sweep()->mutable_range()->set_count(12);
+  const std::string id = SubmitStudy(study).id();
+  const absl::Time deadline = absl::Now() + absl::Seconds(60);
+  while (absl::Now() < deadline && static_cast<int>(MemberJobs(id).size()) < 12) {
+    absl::SleepFor(absl::Milliseconds(20));
+  }
+  v1::CancelStudyRequest req;
+  req.set_id(id);
+  v1::StudyJob cancelled;
+  grpc::Status s = Rpc([&](grpc::ClientContext* c) { return studies_->CancelStudy(c, req, &cancelled); });
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_EQ(cancelled.state(), v1::StudyJob::CANCELLED);
+  int open = 0, cancelled_members = 0;
+  for (const v1::Job& j : MemberJobs(id)) {
+    open += j.state() == v1::Job::QUEUED;
+    cancelled_members += j.state() == v1::Job::CANCELLED;
+  }
+  EXPECT_EQ(open, 0);
+  EXPECT_GT(cancelled_members, 0);
+  absl::SleepFor(absl::Milliseconds(600));  // three driver ticks
+  EXPECT_EQ(GetStudy(id).state(), v1::StudyJob::CANCELLED);
+  EXPECT_EQ(static_cast<int>(MemberJobs(id).size()), 12);
 }
 
 }  // namespace

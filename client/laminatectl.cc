@@ -25,6 +25,10 @@
 #include "client/exit_codes.h"
 #include "client/channel.h"
 #include "client/job_client.h"
+#include "client/study_client.h"
+#include "server/plots/study_plots.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
 #include "google/protobuf/util/json_util.h"
 #include "google/protobuf/util/time_util.h"
 #include "laminate/v1/jobs.pb.h"
@@ -502,6 +506,109 @@ int RunSeries(JobClient& client, const Flags& flags, const std::string& id,
   return kExitOk;
 }
 
+struct PlotArgs {
+  std::string kind = "deflection";
+  std::string out;
+  int snapshot = 0, ply = 0, width = 0, height = 0;
+};
+
+// A study's figure: the study from StudyService, drawn here by the same
+// code as the REST gateway's (server/plots/study_plots.h).
+absl::StatusOr<v1::Plot> StudyPlot(const Flags& flags, const std::string& id, const PlotArgs& args) {
+  StudyClient studies(grpc::CreateChannel(flags.server, grpc::InsecureChannelCredentials()));
+  absl::StatusOr<v1::StudyJob> study = studies.Get(id, /*omit_scene=*/false);
+  if (!study.ok()) return study.status();
+  absl::StatusOr<std::string> png =
+      server::RenderStudyPlot(*study, args.kind, args.width, args.height);
+  if (!png.ok()) return png.status();
+  v1::Plot plot;
+  plot.set_job_id(id);
+  plot.set_kind(args.kind);
+  plot.set_png(*std::move(png));
+  return plot;
+}
+
+int RunPlot(JobClient& client, const Flags& flags, const std::string& id, const PlotArgs& args) {
+  const bool study_kind = args.kind == "residual" || args.kind == "convergence";
+  v1::GetPlotRequest request;
+  request.set_id(id);
+  request.set_kind(args.kind);
+  request.set_snapshot(args.snapshot);
+  request.set_ply(args.ply);
+  request.set_width_px(args.width);
+  request.set_height_px(args.height);
+  absl::StatusOr<v1::Plot> plot = study_kind ? StudyPlot(flags, id, args) : client.GetPlot(request);
+  if (!plot.ok()) return Fail(plot.status());
+  std::ofstream out(args.out, std::ios::binary | std::ios::trunc);
+  out.write(plot->png().data(), static_cast<std::streamsize>(plot->png().size()));
+  out.close();
+  if (!out) return Fail(absl::UnavailableError(absl::StrCat("-o ", args.out, ": cannot write")));
+  if (flags.json) {
+    absl::PrintF("{\"job_id\":\"%s\",\"kind\":\"%s\",\"file\":\"%s\",\"bytes\":%d,"
+                 "\"time_s\":%.9g,\"snapshots\":%d}\n",
+                 plot->job_id(), plot->kind(), args.out, plot->png().size(), plot->time_s(),
+                 plot->snapshots());
+  } else if (study_kind) {
+    absl::PrintF("%s: %s of study %s, %d bytes\n", args.out, plot->kind(), id, plot->png().size());
+  } else {
+    absl::PrintF("%s: %s of job %s at t = %.6g s (snapshot %d of %d), %d bytes\n", args.out,
+                 plot->kind(), plot->job_id(), plot->time_s(), args.snapshot, plot->snapshots(),
+                 plot->png().size());
+  }
+  return kExitOk;
+}
+
+// `laminatectl study STUDY.json [--watch]` and `laminatectl study-show ID`.
+int RunStudy(const Flags& flags, const std::string& path, const std::string& show_id,
+             const std::string& request_id, bool watch) {
+  StudyClient studies(grpc::CreateChannel(flags.server, grpc::InsecureChannelCredentials()));
+  std::string id = show_id;
+  if (id.empty()) {
+    absl::StatusOr<v1::Study> study = ReadStudyFile(path);
+    if (!study.ok()) return Fail(study.status());
+    v1::SubmitStudyRequest request;
+    *request.mutable_study() = *std::move(study);
+    request.set_request_id(request_id.empty() ? RandomRequestId() : request_id);
+    absl::StatusOr<v1::StudyJob> job = studies.Submit(request);
+    if (!job.ok()) return Fail(job.status());
+    id = job->id();
+    if (!watch) {
+      if (flags.json) {
+        job->mutable_study()->clear_scene();
+        PrintJson(*job);
+      } else {
+        std::cout << id << "\n";
+      }
+      return kExitOk;
+    }
+    if (!flags.json) std::cerr << "study " << id << "\n";
+    absl::StatusOr<v1::StudyJob::State> state = studies.Watch(id, [&](const v1::StudyEvent& e) {
+      if (flags.json || !e.has_member()) return;
+      const v1::MemberRun& m = e.member();
+      std::cerr << absl::StrFormat("[%d/%d] %s %s %s v_i %.3f v_r %.3f%s\n", e.members_finished(),
+                                   e.members_total(), m.key(),
+                                   m.rejected() ? "REFUSED" : v1::Job::State_Name(m.state()),
+                                   m.outcome() == v1::OUTCOME_UNSPECIFIED ? "" : v1::Outcome_Name(m.outcome()),
+                                   m.impact_velocity_m_s(), m.residual_velocity_m_s(),
+                                   m.cached() ? " (cached)" : "");
+    });
+    if (!state.ok()) return Fail(state.status());
+  }
+  absl::StatusOr<v1::StudyJob> job = studies.Get(id, /*omit_scene=*/true);
+  if (!job.ok()) return Fail(job.status());
+  if (flags.json) {
+    PrintJson(*job);
+  } else {
+    std::cout << StudyTable(*job);
+  }
+  switch (job->state()) {
+    case v1::StudyJob::SUCCEEDED: return kExitOk;
+    case v1::StudyJob::FAILED: return kExitJobFailed;
+    case v1::StudyJob::CANCELLED: return kExitJobCancelled;
+    default: return kExitOk;
+  }
+}
+
 int Main(int argc, char** argv) {
   CLI::App app{
       "laminatectl: submit, follow and fetch laminate simulation jobs over gRPC"};
@@ -599,6 +706,36 @@ int Main(int argc, char** argv) {
   series->add_option("--end", end_time_s, "Up to this simulated time (s)")
       ->check(CLI::NonNegativeNumber);
 
+  PlotArgs plot_args;
+  CLI::App* plot = app.add_subcommand(
+      "plot", "Write a figure of a finished job or of a study as PNG");
+  plot->add_option("id", id, "Job id (deflection, delamination) or study id (residual, convergence)")
+      ->required();
+  plot->add_option("--kind", plot_args.kind,
+                   "deflection (z displacement of --ply) or delamination (debonded nodes of "
+                   "interface --ply) of a job; residual (V_r against V_i with eq. (12) and the "
+                   "Lambert-Jonas fit) or convergence (error against run time) of a study")
+      ->check(CLI::IsMember({"deflection", "delamination", "residual", "convergence"}))
+      ->capture_default_str();
+  plot->add_option("-o,--output", plot_args.out, "PNG file to write")->required();
+  plot->add_option("--snapshot", plot_args.snapshot,
+                   "Snapshot index, in time order (scene controls.snapshot_times_s)")
+      ->check(CLI::NonNegativeNumber);
+  plot->add_option("--ply", plot_args.ply, "Ply (deflection) or interface (delamination)")
+      ->check(CLI::NonNegativeNumber);
+  plot->add_option("--width", plot_args.width, "Pixels (default 800)")->check(CLI::Range(200, 4000));
+  plot->add_option("--height", plot_args.height, "Pixels (default 700)")->check(CLI::Range(200, 4000));
+
+  std::string study_path, study_request_id;
+  bool study_watch = false;
+  CLI::App* study = app.add_subcommand(
+      "study", "Submit a study (STUDY.json: laminate.v1.Study); --watch follows it and prints its table");
+  study->add_option("study", study_path, "STUDY.json")->required()->check(CLI::ExistingFile);
+  study->add_flag("--watch", study_watch, "Follow the study to its end; the exit code tells the final state");
+  study->add_option("--request-id", study_request_id, "Idempotency key (default: a random one)");
+  CLI::App* study_show = app.add_subcommand("study-show", "Show a study's state and result table");
+  study_show->add_option("id", id, "Study id")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -617,6 +754,8 @@ int Main(int argc, char** argv) {
   if (!opened.ok()) return UsageError(std::string(opened.status().message()));
   std::unique_ptr<JobClient> client = std::move(*opened);
   if (submit->parsed()) return RunSubmit(*client, flags, submit_args);
+  if (study->parsed()) return RunStudy(flags, study_path, "", study_request_id, study_watch);
+  if (study_show->parsed()) return RunStudy(flags, "", id, "", false);
   if (watch->parsed()) return RunWatch(*client, flags, id, after);
   if (get->parsed()) return RunGet(*client, flags, id);
   if (list->parsed()) {
@@ -626,6 +765,7 @@ int Main(int argc, char** argv) {
   if (cancel->parsed()) return RunCancel(*client, flags, id);
   if (del->parsed()) return RunDelete(*client, flags, id);
   if (result->parsed()) return RunResult(*client, flags, id);
+  if (plot->parsed()) return RunPlot(*client, flags, id, plot_args);
   if (series->parsed()) {
     return RunSeries(*client, flags, id, csv, columns, start_time_s,
                      end_time_s);

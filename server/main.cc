@@ -37,8 +37,10 @@
 #include "server/executor/local_process_executor.h"
 #include "server/executor/slurm_flags.h"
 #include "server/grpc/job_service.h"
+#include "server/grpc/study_service.h"
 #include "server/grpc/worker_service.h"
 #include "server/store/store.h"
+#include "server/studies/study_manager.h"
 #include "server/token_command.h"
 #include "solver/scene_estimate.h"
 #include "spdlog/sinks/stdout_sinks.h"
@@ -223,6 +225,10 @@ int Serve(const Flags& flags, sigset_t signals) {
   laminate::server::Authenticator authenticator(store->get(), flags.auth);
   laminate::server::JobServiceImpl job_service(&manager, &pool, &authenticator);
   laminate::server::WorkerServiceImpl worker_service(&manager, &pool, &authenticator);
+  // Studies: driven from the store, so a restart resumes them.
+  laminate::server::StudyManager studies(store->get(), &manager);
+  studies.Start();
+  laminate::server::StudyServiceImpl study_service(&studies, &pool, &authenticator);
   const int workers = flags.workers < 0 ? static_cast<int>(cores) : flags.workers;
 
   grpc::EnableDefaultHealthCheckService(true);
@@ -248,6 +254,7 @@ int Serve(const Flags& flags, sigset_t signals) {
   }
   builder.RegisterService(&job_service);
   builder.RegisterService(&worker_service);
+  builder.RegisterService(&study_service);
   builder.SetMaxReceiveMessageSize(static_cast<int>(
       std::min<int64_t>(flags.max_request_bytes, std::numeric_limits<int>::max())));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
@@ -423,6 +430,7 @@ int Serve(const Flags& flags, sigset_t signals) {
   spdlog::info("event=drain_http_stopped");
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   spdlog::info("event=drain_grpc_stopped");
+  studies.Stop();
   manager.Stop();
   if (!local_worker_token_id.empty()) {
     (void)(*store)->Write([&](laminate::server::Txn& txn) {

@@ -21,10 +21,20 @@ ThreadPool::ThreadPool(int threads, bool flush_denormals) {
 }
 
 ThreadPool::~ThreadPool() {
-  stop_.store(true, std::memory_order_release);
-  call_.fetch_add(1, std::memory_order_acq_rel);
-  call_.notify_all();
+  stop_.store(true, std::memory_order_seq_cst);
+  call_.fetch_add(1, std::memory_order_seq_cst);
+  {
+    // Always through the lock here: the cost does not matter, a hang does.
+    std::lock_guard<std::mutex> lock(mu_);
+  }
+  cv_.notify_all();
   for (auto& t : workers_) t.join();
+}
+
+void ThreadPool::WakeWorkers() {
+  if (sleepers_.load(std::memory_order_seq_cst) == 0) return;
+  { std::lock_guard<std::mutex> lock(mu_); }
+  cv_.notify_all();
 }
 
 void ThreadPool::Drain(uint32_t call) {
@@ -51,15 +61,19 @@ void ThreadPool::ParallelFor(int count, const std::function<void(int)>& fn) {
   count_.store(count, std::memory_order_relaxed);
   done_.store(0, std::memory_order_relaxed);
   ticket_.store(static_cast<uint64_t>(call) << 32, std::memory_order_release);
-  call_.store(call, std::memory_order_release);
-  call_.notify_all();
+  call_.store(call, std::memory_order_seq_cst);
+  WakeWorkers();
   Drain(call);
   while (done_.load(std::memory_order_acquire) < count) CpuRelax();
 }
 
 void ThreadPool::WorkerLoop(bool flush_denormals) {
   const ScopedFlushDenormals flush(flush_denormals);
-  uint32_t seen = call_.load(std::memory_order_acquire);
+  // Calls are counted from the pool's construction (0), not from when this
+  // thread got going: a worker that started late, after the destructor had
+  // already bumped call_, used to take that value as "seen" and sleep
+  // through the stop forever (a hang under heavy load).
+  uint32_t seen = 0;
   for (;;) {
     // Spin a little (steps come every few tens of microseconds), then sleep.
     int spins = 0;
@@ -67,9 +81,12 @@ void ThreadPool::WorkerLoop(bool flush_denormals) {
     while ((c = call_.load(std::memory_order_acquire)) == seen) {
       if (++spins < 20000) {
         CpuRelax();
-      } else {
-        call_.wait(seen, std::memory_order_acquire);
+        continue;
       }
+      std::unique_lock<std::mutex> lock(mu_);
+      sleepers_.fetch_add(1, std::memory_order_seq_cst);
+      cv_.wait(lock, [&] { return call_.load(std::memory_order_seq_cst) != seen; });
+      sleepers_.fetch_sub(1, std::memory_order_seq_cst);
     }
     seen = c;
     if (stop_.load(std::memory_order_acquire)) return;

@@ -1,5 +1,5 @@
 // A small fork-join pool for the per-step stages. The calling thread works
-// too; workers spin briefly, then sleep on an atomic wait. Work items are
+// too; workers spin briefly, then sleep on a condition variable. Work items are
 // independent and write disjoint data, so results never depend on which
 // thread ran what.
 //
@@ -14,8 +14,10 @@
 #define LAMINATE_SOLVER_THREAD_POOL_H_
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -47,6 +49,14 @@ class ThreadPool {
   std::atomic<int> done_{0};
   std::atomic<uint32_t> call_{0};  // wakes the workers
   std::atomic<bool> stop_{false};
+  // Sleeping workers (a mutex and condition variable rather than
+  // std::atomic::wait, so the protocol is plain to check). A waker that sees sleepers_ > 0 takes mu_ before notifying, so a worker
+  // between its check and its wait cannot miss the wake-up (both sides use
+  // seq_cst: either the waker sees the sleeper or the sleeper sees call_).
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::atomic<int> sleepers_{0};
+  void WakeWorkers();
 };
 
 }  // namespace laminate::solver::internal

@@ -26,9 +26,13 @@
 #include "grpcpp/client_context.h"
 #include "httplib.h"
 #include "laminate/v1/jobs.grpc.pb.h"
+#include "laminate/v1/study.grpc.pb.h"
+#include "server/plots/study_plots.h"
 #include "server/rest/rest_request.h"
 #include "server/rest/rest_status.h"
 #include "server/rest/stream_pump.h"
+#include "server/rest/study_plot_request.h"
+#include "server/rest/study_request.h"
 
 namespace laminate::server {
 namespace {
@@ -141,7 +145,9 @@ bool ValidMetadataValue(absl::string_view value) {
 class RestGateway::Impl {
  public:
   Impl(std::shared_ptr<grpc::Channel> channel, RestOptions options)
-      : stub_(JobService::NewStub(channel)), options_(std::move(options)) {
+      : stub_(JobService::NewStub(channel)),
+        study_stub_(v1::StudyService::NewStub(channel)),
+        options_(std::move(options)) {
     if (!options_.tls_cert_file.empty()) {
       http_ = std::make_unique<httplib::SSLServer>(
           options_.tls_cert_file.c_str(), options_.tls_key_file.c_str(),
@@ -224,11 +230,15 @@ class RestGateway::Impl {
                         const v1::GetTimeSeriesRequest& request,
                         SeriesFormat format);
   void HandleMetrics(httplib::Response& res);
+  // /v1/studies... (server/rest/study_request.h).
+  void HandleStudy(const httplib::Request& http, httplib::Response& res);
+  void HandleStudyPlot(const httplib::Request& http, httplib::Response& res);
   // True (and a 429 in `res`) when the stream limit is reached.
   bool RefuseStream(httplib::Response& res);
   void CountResponse(int status);
 
   std::unique_ptr<JobService::Stub> stub_;
+  std::unique_ptr<v1::StudyService::Stub> study_stub_;
   const RestOptions options_;
   std::unique_ptr<httplib::Server> http_;  // an SSLServer with TLS
   std::thread thread_;
@@ -400,8 +410,67 @@ void RestGateway::Impl::Unary(const httplib::Request& http,
   SendMessage(res, reply);
 }
 
+void RestGateway::Impl::HandleStudy(const httplib::Request& http, httplib::Response& res) {
+  const size_t question = http.target.find('?');
+  absl::string_view query =
+      question == std::string::npos ? absl::string_view() : absl::string_view(http.target).substr(question + 1);
+  absl::StatusOr<StudyRestRequest> parsed = ParseStudyRequest(http.method, http.path, query, http.body);
+  if (!parsed.ok()) return SendError(res, parsed.status());
+  if (!parsed->allow.empty()) {
+    res.set_header("Allow", parsed->allow);
+    return SendError(res,
+                     absl::UnimplementedError(absl::StrCat(http.method, " not allowed on ", http.path,
+                                                           " (allowed: ", parsed->allow, ")")),
+                     405);
+  }
+  if (auto* m = std::get_if<v1::SubmitStudyRequest>(&parsed->message)) {
+    return Unary<v1::StudyJob>(http, res, [&](auto* c, auto* r) { return study_stub_->SubmitStudy(c, *m, r); });
+  }
+  if (auto* m = std::get_if<v1::ListStudiesRequest>(&parsed->message)) {
+    return Unary<v1::ListStudiesResponse>(http, res,
+                                          [&](auto* c, auto* r) { return study_stub_->ListStudies(c, *m, r); });
+  }
+  if (auto* m = std::get_if<v1::GetStudyRequest>(&parsed->message)) {
+    return Unary<v1::StudyJob>(http, res, [&](auto* c, auto* r) { return study_stub_->GetStudy(c, *m, r); });
+  }
+  if (auto* m = std::get_if<v1::CancelStudyRequest>(&parsed->message)) {
+    return Unary<v1::StudyJob>(http, res, [&](auto* c, auto* r) { return study_stub_->CancelStudy(c, *m, r); });
+  }
+  SendError(res, absl::InternalError("study route without a request"));
+}
+
+// GET /v1/studies/{id}/plots/{kind}.png: the study from StudyService,
+// drawn here (server/plots/study_plots.h, the same code as laminatectl's).
+void RestGateway::Impl::HandleStudyPlot(const httplib::Request& http, httplib::Response& res) {
+  const size_t question = http.target.find('?');
+  const absl::string_view query =
+      question == std::string::npos ? absl::string_view() : absl::string_view(http.target).substr(question + 1);
+  absl::StatusOr<StudyPlotRequest> parsed = ParseStudyPlotRequest(http.method, http.path, query);
+  if (!parsed.ok()) {
+    if (absl::IsUnimplemented(parsed.status())) {
+      res.set_header("Allow", "GET");
+      return SendError(res, parsed.status(), 405);
+    }
+    return SendError(res, parsed.status());
+  }
+  grpc::ClientContext context;
+  if (absl::Status s = Prepare(http, &context, /*unary=*/true); !s.ok()) return SendError(res, s);
+  CallRegistration registration(this, &context);
+  v1::GetStudyRequest get;
+  get.set_id(parsed->study_id);
+  v1::StudyJob study;
+  grpc::Status status = study_stub_->GetStudy(&context, get, &study);
+  if (!status.ok()) return SendError(res, FromGrpc(status));
+  absl::StatusOr<std::string> png =
+      RenderStudyPlot(study, parsed->kind, parsed->width_px, parsed->height_px);
+  if (!png.ok()) return SendError(res, png.status());
+  res.set_content(*png, "image/png");
+}
+
 void RestGateway::Impl::Handle(const httplib::Request& http,
                                httplib::Response& res) {
+  if (IsStudyPlotPath(http.path)) return HandleStudyPlot(http, res);
+  if (IsStudyPath(http.path)) return HandleStudy(http, res);
   const std::string accept = http.get_header_value("Accept");
   const std::string last_event_id = http.get_header_value("Last-Event-ID");
   HttpRequestView view;
@@ -476,6 +545,22 @@ void RestGateway::Impl::Handle(const httplib::Request& http,
     case RestRoute::kWatchJob:
       return HandleWatch(http, res,
                          std::get<v1::WatchJobRequest>(request.message));
+    case RestRoute::kGetPlot: {
+      // The PNG itself, not its JSON wrapper.
+      grpc::ClientContext context;
+      if (absl::Status s = Prepare(http, &context, /*unary=*/true); !s.ok()) {
+        return SendError(res, s);
+      }
+      CallRegistration registration(this, &context);
+      v1::Plot plot;
+      grpc::Status status = stub_->GetPlot(
+          &context, std::get<v1::GetPlotRequest>(request.message), &plot);
+      if (!status.ok()) return SendError(res, FromGrpc(status));
+      res.set_header("X-Laminate-Snapshot-Time-S", absl::StrCat(plot.time_s()));
+      res.set_header("X-Laminate-Snapshots", absl::StrCat(plot.snapshots()));
+      res.set_content(plot.png(), "image/png");
+      return;
+    }
   }
 }
 

@@ -5,6 +5,13 @@ target_include_directories(study_analysis_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(study_analysis_tests PRIVATE laminate_study_plan GTest::gtest_main)
 gtest_discover_tests(study_analysis_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS studies)
 
+if(TARGET laminate_rest_request)
+  add_executable(study_request_tests study_request_test.cc)
+  target_include_directories(study_request_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(study_request_tests PRIVATE laminate_rest_request GTest::gtest_main)
+  gtest_discover_tests(study_request_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS studies)
+endif()
+
 if(TARGET laminate-server AND TARGET laminate-worker)
   add_executable(study_service_tests study_service_test.cc ../service/server_process.cc)
   target_include_directories(study_service_tests PRIVATE ${PROJECT_SOURCE_DIR})

@@ -21,8 +21,9 @@ absl::StatusOr<solver::SceneEstimate> Estimate(const v1::Scene& scene) {
   return solver::EstimateScene(*s);
 }
 
-// The case's scene; "" not_applicable when it can be built. An error that
-// is the scene's fault (a refused scene) is left to the submission.
+// The case's scene. Only a bad case definition (a bad path) is an error
+// here; a scene the server refuses is left to the submission (a refusal is
+// a result of a stability study).
 absl::StatusOr<v1::Scene> CaseScene(const v1::StabilityCase& c, const v1::Scene& scene,
                                     const std::string& field) {
   v1::Scene s = scene;

@@ -254,6 +254,27 @@ TEST(ConvergencePlanTest, LocalisingAnswerSaysItDoesNotConverge) {
   EXPECT_NE(last.result.convergence().verdict().find("does not converge"), std::string::npos);
 }
 
+TEST(ConvergencePlanTest, PerLevelSettingsFollowTheLevels) {
+  v1::Study study;
+  *study.mutable_scene() = testing::SmallScene();
+  v1::Convergence* c = study.mutable_convergence();
+  c->set_refine(v1::ELEMENT_LENGTH);
+  // Given fine to coarse: the per-level values follow the levels as given.
+  for (double h : {0.5e-3, 1e-3, 2e-3}) c->add_element_lengths_m(h);
+  v1::ParameterAxis* width = c->add_per_level();
+  width->set_path("target.size_y_m");
+  for (double w : {1e-3, 2e-3, 4e-3}) width->add_values(w);
+  absl::StatusOr<PlanStep> s = PlanStudy(study, study.scene(), {});
+  ASSERT_TRUE(s.ok()) << s.status();
+  ASSERT_EQ(s->wanted.size(), 3u);
+  for (const MemberRequest& m : s->wanted) {
+    EXPECT_DOUBLE_EQ(m.scene.target().size_y_m(), 2 * m.scene.plies(0).element_length_m()) << m.key;
+  }
+  EXPECT_EQ(s->wanted[0].scene.plies(0).element_length_m(), 2e-3);  // coarse first
+  width->add_values(8e-3);
+  EXPECT_EQ(PlanStudy(study, study.scene(), {}).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
 TEST(StabilityPlanTest, DefaultMatrixCasesAreBuilt) {
   v1::Study study;
   *study.mutable_scene() = testing::SmallScene();

@@ -201,6 +201,11 @@ void JobManager::SetWorkListener(std::function<void()> listener) {
   work_listener_ = std::move(listener);
 }
 
+void JobManager::SetCancelListener(std::function<void(const v1::Job&)> listener) {
+  std::lock_guard<std::mutex> lock(mu_);
+  cancel_listener_ = std::move(listener);
+}
+
 void JobManager::SawWorker(const std::string& worker_id) {
   std::lock_guard<std::mutex> lock(mu_);
   workers_seen_[worker_id] = absl::Now();
@@ -394,6 +399,12 @@ absl::StatusOr<Job> JobManager::Cancel(const std::string& id) {
     ASSIGN_OR_RETURN(result, job_store::Load(db, id, true));
     return absl::OkStatus();
   }));
+  std::function<void(const v1::Job&)> listener;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    listener = cancel_listener_;
+  }
+  if (listener) listener(result);
   return result;
 }
 

@@ -166,6 +166,10 @@ class JobManager {
                                 const std::string& worker_id, const std::string& reason);
   // Called (outside locks) whenever new work may be queued.
   void SetWorkListener(std::function<void()> listener);
+  // Called (outside locks, on the caller's thread, before Cancel returns)
+  // with the job after every Cancel: a cluster executor cancels its
+  // cluster job there.
+  void SetCancelListener(std::function<void(const v1::Job&)> listener);
 
   // --- Operations ---
   // Stop accepting jobs and giving leases (SIGTERM).
@@ -215,6 +219,7 @@ class JobManager {
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::map<std::string, absl::Time> workers_seen_ ABSL_GUARDED_BY(mu_);
   std::function<void()> work_listener_ ABSL_GUARDED_BY(mu_);
+  std::function<void(const v1::Job&)> cancel_listener_ ABSL_GUARDED_BY(mu_);
   std::thread dispatcher_;
   std::atomic<bool> accepting_{true};
 

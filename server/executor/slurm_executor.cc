@@ -108,6 +108,7 @@ absl::Status SlurmExecutor::Start(const std::string& server_address) {
     }
     cv_.notify_all();
   });
+  manager_->SetCancelListener([this](const v1::Job& job) { OnCancel(job); });
   loop_ = std::thread([this] { Loop(); });
   return absl::OkStatus();
 }
@@ -119,6 +120,7 @@ void SlurmExecutor::Stop(absl::Duration) {
     stopping_ = true;
   }
   manager_->SetWorkListener(nullptr);
+  manager_->SetCancelListener(nullptr);
   cv_.notify_all();
   if (loop_.joinable()) loop_.join();
 }
@@ -153,9 +155,30 @@ void SlurmExecutor::Tick(bool poll_slurm) {
   in_flight_ = static_cast<int>(live_.size());
 }
 
+bool SlurmExecutor::FirstCancel(const std::string& ref) {
+  std::lock_guard<std::mutex> lock(mu_);
+  return scancelled_.insert(ref).second;
+}
+
+void SlurmExecutor::OnCancel(const v1::Job& job) {
+  if (job.executor() != kName || job.executor_job_id().empty()) return;
+  const std::string& ref = job.executor_job_id();
+  if (!FirstCancel(ref)) return;
+  ++cancelled_;
+  absl::Status s = slurm_.Cancel(ref);
+  spdlog::info("event=slurm_scancel job={} slurm_job={} why=cancel_job status=\"{}\"", job.id(),
+               ref, s.ToString());
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    wake_ = true;  // the loop then watches it end
+  }
+  cv_.notify_all();
+}
+
 void SlurmExecutor::CancelOnce(const std::string& ref, InFlight& job, const char* why) {
   if (job.cancel_sent) return;
   job.cancel_sent = true;
+  if (!FirstCancel(ref)) return;  // CancelJob's hook did it
   ++cancelled_;
   absl::Status s = slurm_.Cancel(ref);
   spdlog::info("event=slurm_scancel job={} slurm_job={} why={} status=\"{}\"", job.job_id, ref, why,
@@ -241,6 +264,10 @@ void SlurmExecutor::PollSlurm() {
       continue;
     }
     ++ended_;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      scancelled_.erase(ref);
+    }
     it = live_.erase(it);
   }
 }

@@ -21,6 +21,7 @@
 #include <condition_variable>
 #include <map>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -100,6 +101,10 @@ class SlurmExecutor final : public Executor {
   void PollSlurm();
   void SubmitQueued();
   void CancelOnce(const std::string& ref, InFlight& job, const char* why);
+  // CancelJob's hook: scancel at once, on the caller's thread.
+  void OnCancel(const v1::Job& job);
+  // Marks `ref` scancelled; false when it was already.
+  bool FirstCancel(const std::string& ref);
 
   JobManager* const manager_;
   const SlurmExecutorOptions options_;
@@ -110,6 +115,8 @@ class SlurmExecutor final : public Executor {
   std::condition_variable cv_;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   bool wake_ ABSL_GUARDED_BY(mu_) = false;
+  // Slurm jobs scancel was run for (by the loop or by CancelJob's hook).
+  std::set<std::string> scancelled_ ABSL_GUARDED_BY(mu_);
   // Slurm job id -> its job. Touched by the loop thread only; the size is
   // mirrored in in_flight_ for readers.
   std::map<std::string, InFlight> live_;

@@ -391,7 +391,7 @@ TEST_F(SlurmTest, CancelOfRunningSlurmJobRunsScancel) {
   EXPECT_TRUE(SlurmFinal(WaitSlurmState(ref, {"CANCELLED", "COMPLETED"}))) << SlurmState(ref);
   const std::string log = Log(s->log);
   EXPECT_TRUE(absl::StrContains(log, absl::StrCat("event=slurm_scancel job=", job.id(),
-                                                  " slurm_job=", ref, " why=cancel_requested")))
+                                                  " slurm_job=", ref, " why=cancel_job status=\"OK\"")))
       << log;
   EXPECT_EQ(LiveSlurmJobs(name_), 0);
 }

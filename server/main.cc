@@ -56,6 +56,7 @@ struct Flags {
   int watch_buffer = 1024;
   int64_t watch_max_lag = 10000;
   bool db_sync_normal = false;
+  int64_t db_max_pages = 0;
   std::string log_level = "info";
 };
 
@@ -99,6 +100,7 @@ int Serve(const Flags& flags, sigset_t signals) {
   laminate::server::StoreOptions store_options;
   store_options.path = flags.db;
   store_options.sync_full = !flags.db_sync_normal;
+  store_options.max_page_count = flags.db_max_pages;
   auto store = Store::Open(store_options);
   if (!store.ok()) {
     spdlog::critical("event=store_open_failed db={} error=\"{}\"", flags.db,
@@ -272,6 +274,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--db-sync-normal", flags.db_sync_normal,
                "PRAGMA synchronous=NORMAL (survives a crash, not a power loss)");
+  // Tests only (hidden): caps the database at N pages, a full disk on demand.
+  app.add_option("--db-max-pages", flags.db_max_pages, "")->group("");
   app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);

@@ -650,7 +650,7 @@ void JobManager::DispatchLoop() {
 absl::StatusOr<v1::HeartbeatResponse> JobManager::Heartbeat(const v1::HeartbeatRequest& request) {
   SawWorker(request.worker_id());
   v1::HeartbeatResponse response;
-  RETURN_IF_ERROR(store_->Write([&](Txn& txn) -> absl::Status {
+  RETURN_IF_ERROR(FailIfStoreFull(request.job_id(), request.token(), store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
     ASSIGN_OR_RETURN(LeaseRow row, CheckLease(db, request.job_id(), request.token()));
     const int64_t deadline = NowMicros() + absl::ToInt64Microseconds(options_.lease);
@@ -669,7 +669,7 @@ absl::StatusOr<v1::HeartbeatResponse> JobManager::Heartbeat(const v1::HeartbeatR
     response.set_cancel(row.cancel_requested);
     response.set_deadline_unix_ms(deadline / 1000);
     return absl::OkStatus();
-  }));
+  })));
   return response;
 }
 
@@ -683,13 +683,13 @@ absl::Status JobManager::UploadSeries(const v1::UploadSeriesRequest& request) {
   for (int i = 0; i < cols; ++i)
     if (request.columns(i) == "time_s") time_col = i;
   const std::string columns = absl::StrJoin(request.columns(), ",");
-  return store_->Write([&](Txn& txn) -> absl::Status {
+  return FailIfStoreFull(request.job_id(), request.token(), store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
     RETURN_IF_ERROR(CheckLease(db, request.job_id(), request.token()).status());
     RETURN_IF_ERROR(job_store::Update(db, request.job_id(), {{"series_columns", columns}}));
     return job_store::PutSeriesRows(db, request.job_id(), request.token(), request.first_row(), cols,
                                     time_col, request.values().data(), request.values_size() / cols);
-  });
+  }));
 }
 
 absl::Status JobManager::UploadSnapshot(const v1::UploadSnapshotRequest& request) {
@@ -697,12 +697,12 @@ absl::Status JobManager::UploadSnapshot(const v1::UploadSnapshotRequest& request
       request.index() < 0) {
     return absl::InvalidArgumentError("part/parts/index out of range");
   }
-  return store_->Write([&](Txn& txn) -> absl::Status {
+  return FailIfStoreFull(request.job_id(), request.token(), store_->Write([&](Txn& txn) -> absl::Status {
     RETURN_IF_ERROR(CheckLease(txn.db(), request.job_id(), request.token()).status());
     return job_store::PutSnapshotPart(txn.db(), request.job_id(), request.token(), request.index(),
                                       request.part(), request.parts(), request.time_s(),
                                       request.data());
-  });
+  }));
 }
 
 absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJobRequest& request) {
@@ -710,7 +710,7 @@ absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJ
   v1::CompleteJobResponse response;
   double run_seconds = -1;
   bool finished_now = false;
-  RETURN_IF_ERROR(store_->Write([&](Txn& txn) -> absl::Status {
+  RETURN_IF_ERROR(FailIfStoreFull(request.job_id(), request.token(), store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
     const std::string& id = request.job_id();
     ASSIGN_OR_RETURN(LeaseRow row, job_store::LoadLease(db, id));
@@ -789,7 +789,7 @@ absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJ
     response.set_state(state);
     finished_now = true;
     return absl::OkStatus();
-  }));
+  })));
   if (finished_now) {
     spdlog::info("event=job_finished job={} state={} worker={} run_s={:.3f} rows={} reason=\"{}\"",
                  request.job_id(), Job::State_Name(response.state()), request.worker_id(),
@@ -799,6 +799,38 @@ absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJ
     if (run_seconds >= 0) run_seconds_.Record(run_seconds);
   }
   return response;
+}
+
+absl::Status JobManager::FailIfStoreFull(const std::string& id, int64_t token,
+                                         absl::Status written) {
+  if (!absl::IsResourceExhausted(written)) return written;
+  const std::string why = absl::StrCat("store full: ", written.message(),
+                                       "; the partial results of this job were dropped");
+  bool failed = false;
+  absl::Status s = store_->Write([&](Txn& txn) -> absl::Status {
+    Db& db = txn.db();
+    RETURN_IF_ERROR(CheckLease(db, id, token).status());
+    // Freeing the job's partial rows first gives the pages the rest needs.
+    RETURN_IF_ERROR(job_store::DropOtherAttempts(db, id, /*token=*/-1));
+    RETURN_IF_ERROR(job_store::Update(db, id,
+                                      {{"state", static_cast<int64_t>(Job::FAILED)},
+                                       {"failure_kind", static_cast<int64_t>(v1::INFRASTRUCTURE)},
+                                       {"end_time_us", NowMicros()},
+                                       {"lease_deadline_us", int64_t{0}},
+                                       {"error", why}}));
+    RETURN_IF_ERROR(Emit(txn, &hub_, id, StateEvent(Job::FAILED, why)));
+    RETURN_IF_ERROR(SettleFollowers(txn, id, Job::FAILED));
+    failed = true;
+    return absl::OkStatus();
+  });
+  if (failed) {
+    spdlog::error("event=job_failed_store_full job={} token={} error=\"{}\"", id, token,
+                  std::string(written.message()));
+  } else {
+    spdlog::error("event=store_full job={} token={} error=\"{}\" fail_error=\"{}\"", id, token,
+                  std::string(written.message()), std::string(s.message()));
+  }
+  return written;
 }
 
 absl::Status JobManager::ReapLapsedLeases() {

@@ -163,6 +163,12 @@ class JobManager {
   // STATE_UNSPECIFIED when it is deleted): its followers take its result
   // when it SUCCEEDED, else they are released to run themselves.
   absl::Status SettleFollowers(Txn& txn, const std::string& leader, v1::Job::State state);
+  // `written` is what a write of the worker holding `token` returned. When the
+  // store is full (RESOURCE_EXHAUSTED, SQLITE_FULL) the job cannot finish:
+  // it FAILS (INFRASTRUCTURE) with the store's reason and its partial uploads
+  // are dropped (which frees the pages that transaction needs). Returns
+  // `written` unchanged.
+  absl::Status FailIfStoreFull(const std::string& id, int64_t token, absl::Status written);
   void DispatchLoop();
   void NotifyWork();
   void SawWorker(const std::string& worker_id);

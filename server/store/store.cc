@@ -17,6 +17,11 @@ absl::StatusOr<std::unique_ptr<Store>> Store::Open(const StoreOptions& options) 
       "; PRAGMA foreign_keys=OFF; PRAGMA temp_store=MEMORY;"));
   if (!s.ok()) return s;
   if (s = store->Migrate(); !s.ok()) return s;
+  if (options.max_page_count > 0) {
+    s = store->writer_->ExecScript(
+        absl::StrCat("PRAGMA max_page_count=", options.max_page_count, ";"));
+    if (!s.ok()) return s;
+  }
   for (int i = 0; i < std::max(1, options.readers); ++i) {
     auto reader = Db::Open(options.path, /*read_only=*/true);
     if (!reader.ok()) return reader.status();

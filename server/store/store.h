@@ -35,6 +35,9 @@ struct StoreOptions {
   // PRAGMA synchronous: true FULL (survives power loss), false NORMAL
   // (survives a process crash).
   bool sync_full = true;
+  // PRAGMA max_page_count of the writer when > 0: a cap on the file's size in
+  // pages, so that tests can fill the "disk" (SQLITE_FULL) without privileges.
+  int64_t max_page_count = 0;
 };
 
 // One write operation's view of the open transaction.

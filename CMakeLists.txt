@@ -15,6 +15,7 @@ endif()
 set(LAMINATE_ARCH "x86-64-v3" CACHE STRING "-march= value for the build")
 set(LAMINATE_SANITIZE "" CACHE STRING "Build with a sanitizer: address (ASan+UBSan) or thread")
 option(LAMINATE_BUILD_SERVICE "Build the server, worker and client" ON)
+option(LAMINATE_FUZZ "Build the libFuzzer targets in fuzz/ (needs CMAKE_CXX_COMPILER=clang++)" OFF)
 
 # Physics-safe flags: no -ffast-math (it reorders sums and breaks the bit-for-bit
 # determinism and the ledger); -fno-math-errno lets sqrt inline and vectorise.
@@ -30,6 +31,21 @@ if(LAMINATE_SANITIZE STREQUAL "address")
 elseif(LAMINATE_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
+elseif(LAMINATE_SANITIZE)
+  message(FATAL_ERROR "LAMINATE_SANITIZE must be empty, address or thread, not '${LAMINATE_SANITIZE}'")
+endif()
+if(LAMINATE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LAMINATE_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(LAMINATE_SANITIZE)
+    message(FATAL_ERROR "LAMINATE_FUZZ brings its own sanitizers; leave LAMINATE_SANITIZE empty")
+  endif()
+  # Every library is instrumented for coverage and checked by ASan+UBSan; only
+  # the fuzz/ executables link libFuzzer's main (-fsanitize=fuzzer there).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Threads REQUIRED)
@@ -58,4 +74,7 @@ endif()
 add_subdirectory(tests)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
+endif()
+if(LAMINATE_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -9,7 +9,7 @@ target_link_libraries(laminate_rest_request
   PUBLIC laminate_proto absl::status absl::statusor absl::strings
          absl::str_format)
 
-add_library(laminate_rest STATIC rest_gateway.cc)
+add_library(laminate_rest STATIC rest_gateway.cc request_deadline.cc)
 target_include_directories(laminate_rest PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(laminate_rest
   PUBLIC laminate_grpc absl::statusor

@@ -25,6 +25,7 @@
 #include "grpcpp/client_context.h"
 #include "httplib.h"
 #include "laminate/v1/jobs.grpc.pb.h"
+#include "server/rest/request_deadline.h"
 #include "server/rest/rest_request.h"
 #include "server/rest/rest_status.h"
 #include "server/rest/stream_pump.h"
@@ -46,6 +47,9 @@ constexpr int kMaxStreams = 48;
 constexpr time_t kReadTimeoutS = 15;                 // per read of a request
 constexpr time_t kWriteTimeoutS = 15;                // per write of a response
 constexpr time_t kKeepAliveTimeoutS = 5;
+// A request's line and headers must arrive within this; against slow-loris
+// clients that trickle bytes below the per-read timeout.
+constexpr absl::Duration kRequestDeadline = absl::Seconds(10);
 constexpr size_t kKeepAliveMaxRequests = 100;
 constexpr absl::Duration kUnaryDeadline = absl::Seconds(60);
 constexpr absl::Duration kStreamPoll = absl::Milliseconds(500);
@@ -223,6 +227,8 @@ class RestGateway::Impl {
   std::unique_ptr<JobService::Stub> stub_;
   const RestOptions options_;
   httplib::Server http_;
+  // Set before the accept loop starts, reset after it stopped.
+  std::unique_ptr<RequestDeadline> deadline_;
   std::thread thread_;
   int port_ = 0;
   std::atomic<int> active_streams_{0};
@@ -256,6 +262,10 @@ absl::Status RestGateway::Impl::Start() {
   auto handler = [this](const httplib::Request& req, httplib::Response& res) {
     Handle(req, res);
   };
+  http_.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response&) {
+    if (deadline_) deadline_->RequestArrived(req.remote_addr, req.remote_port);
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
   // Routing is ours (rest_request.cc), so every method reaches Handle.
   http_.Get(".*", handler);
   http_.Post(".*", handler);
@@ -282,7 +292,8 @@ absl::Status RestGateway::Impl::Start() {
       [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         SendError(res, absl::InternalError("internal error in the REST gateway"));
       });
-  http_.set_logger([this](const httplib::Request&, const httplib::Response& res) {
+  http_.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
+    if (deadline_) deadline_->ResponseSent(req.remote_addr, req.remote_port);
     CountResponse(res.status);
   });
 
@@ -303,6 +314,7 @@ absl::Status RestGateway::Impl::Start() {
     }
     port_ = options_.port;
   }
+  deadline_ = std::make_unique<RequestDeadline>(port_, kRequestDeadline);
   thread_ = std::thread([this] { http_.listen_after_bind(); });
   // httplib's stop() is a no-op until the accept loop runs: wait for it, or
   // a Stop() right after Start() would leave the loop running forever.
@@ -331,6 +343,7 @@ void RestGateway::Impl::Stop() {
   }
   http_.stop();
   if (thread_.joinable()) thread_.join();
+  deadline_.reset();
 }
 
 void RestGateway::Impl::CountResponse(int status) {

@@ -16,3 +16,18 @@ if(TARGET laminate-server AND TARGET laminate-worker)
     LAMINATE_WORKER_PATH="$<TARGET_FILE:laminate-worker>")
   add_dependencies(service_bench laminate-server laminate-worker)
 endif()
+
+# Load test (issue 6): N clients submitting and watching at once. The ctest
+# is a short run that checks only correctness (nothing lost or duplicated,
+# gapless event sequences); the figures come from a longer run by hand.
+if(TARGET laminate-server AND TARGET laminate-worker)
+  add_executable(load_test load_test.cc ${PROJECT_SOURCE_DIR}/tests/service/server_process.cc)
+  target_include_directories(load_test PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(load_test PRIVATE laminate_grpc gRPC::grpc++ SQLite::SQLite3 Threads::Threads)
+  target_compile_definitions(load_test PRIVATE
+    LAMINATE_SERVER_PATH="$<TARGET_FILE:laminate-server>"
+    LAMINATE_WORKER_PATH="$<TARGET_FILE:laminate-worker>")
+  add_dependencies(load_test laminate-server laminate-worker)
+  add_test(NAME load_test_nothing_lost COMMAND load_test --clients 8 --jobs 5 --workers 2 --max-seconds 200)
+  set_tests_properties(load_test_nothing_lost PROPERTIES TIMEOUT 240 LABELS service)
+endif()

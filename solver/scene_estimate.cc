@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "solver/time_step.h"
 
@@ -28,7 +29,11 @@ absl::StatusOr<SceneEstimate> EstimateScene(const Scene& scene) {
   e.stable_time_step_s = step->stable_s;
   e.time_step_s = step->chosen_s;
   e.end_time_s = scene.controls.end_time_s > 0 ? scene.controls.end_time_s : DefaultEndTime(scene);
-  e.max_steps = static_cast<int64_t>(std::ceil(e.end_time_s / e.time_step_s - 1e-9));
+  // In double first: an absurd end time (1e43 s) gives a count no int64_t
+  // holds, and converting it would be undefined; it saturates instead (and
+  // the caller's max_steps limit refuses it).
+  const double steps = std::ceil(e.end_time_s / e.time_step_s - 1e-9);
+  e.max_steps = steps < 9.0e18 ? static_cast<int64_t>(steps) : std::numeric_limits<int64_t>::max();
   return e;
 }
 

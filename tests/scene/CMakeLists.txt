@@ -4,6 +4,7 @@ add_executable(scene_tests ${LAMINATE_SCENE_TESTS})
 target_link_libraries(scene_tests PRIVATE laminate_convert laminate_tools GTest::gtest_main)
 target_compile_definitions(scene_tests PRIVATE
   LAMINATE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+  LAMINATE_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz"
   LAMINATE_SIM_PATH="$<TARGET_FILE:laminate_sim>")
 add_dependencies(scene_tests laminate_sim)
 gtest_discover_tests(scene_tests TEST_PREFIX "scene." DISCOVERY_TIMEOUT 60

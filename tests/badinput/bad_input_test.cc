@@ -1,0 +1,358 @@
+// The bad input catalogue (README "Bad input catalogue"): each kind of bad
+// input sent to a real laminate-server over gRPC and over REST, with the
+// code it must get back and the field (or limit) its message must name.
+// Every case prints one line "[ bad input ] transport | case | code |
+// message" from which the README table is made.
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <condition_variable>
+#include <string>
+#include <vector>
+
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
+#include <httplib.h>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
+#include "gtest/gtest.h"
+#include "laminate/v1/jobs.grpc.pb.h"
+#include "tests/service/server_process.h"
+#include "tests/service/test_scenes.h"
+
+namespace laminate::testing {
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void Print(const std::string& transport, const std::string& what, const std::string& code,
+           const std::string& message) {
+  std::string m = absl::StrReplaceAll(message.substr(0, 200), {{"\n", " "}, {"|", "/"}});
+  std::printf("[ bad input ] %s | %s | %s | %s\n", transport.c_str(), what.c_str(), code.c_str(),
+              m.c_str());
+}
+
+// A small valid scene as the JSON a person writes.
+std::string ValidSceneJson() {
+  return R"({"name": "t", "materials": [{"name": "yarn", "law": "ELASTIC",
+    "elastic_modulus_pa": 74e9, "density_kg_m3": 1440}],
+    "plies": [{"kind": "WOVEN", "fibre_material": 0, "element_length_m": 1e-3,
+               "areal_density_kg_m2": 0.2, "fibre_mass_fraction": 1.0}],
+    "target": {"size_x_m": 0.02, "size_y_m": 0.02,
+               "clamped_edges": ["X_MIN", "X_MAX", "Y_MIN", "Y_MAX"]},
+    "symmetry": "QUARTER",
+    "projectile": {"diameter_m": 5e-3, "mass_kg": 3.5e-3, "velocity_m_s": 100},
+    "controls": {"end_time_s": 2e-5}})";
+}
+
+class BadInputTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    server_ = new ServerProcess(dir_->path() + "/laminate.db", dir_->path() + "/server.log",
+                                {"--workers", "0"});
+    ASSERT_TRUE(server_->Start());
+    channel_ = new std::shared_ptr<grpc::Channel>(
+        grpc::CreateChannel(server_->grpc_address(), grpc::InsecureChannelCredentials()));
+  }
+  static void TearDownTestSuite() {
+    delete channel_;
+    EXPECT_EQ(server_->Terminate(), 0);
+    EXPECT_EQ(IntegrityCheck(dir_->path() + "/laminate.db"), "ok");
+    delete server_;
+    delete dir_;
+  }
+
+  std::unique_ptr<v1::JobService::Stub> Stub() { return v1::JobService::NewStub(*channel_); }
+
+  // gRPC SubmitJob of `scene`; expects `code` and every one of `names` in
+  // the message.
+  void GrpcSubmit(const std::string& what, const v1::Scene& scene, grpc::StatusCode code,
+                  std::vector<std::string> names) {
+    v1::SubmitJobRequest req;
+    *req.mutable_scene() = scene;
+    GrpcSubmitRequest(what, req, code, names);
+  }
+  void GrpcSubmitRequest(const std::string& what, const v1::SubmitJobRequest& req,
+                         grpc::StatusCode code, std::vector<std::string> names) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    v1::Job job;
+    grpc::Status s = Stub()->SubmitJob(&ctx, req, &job);
+    Check("gRPC", what, s, code, names);
+  }
+
+  void Check(const std::string& transport, const std::string& what, const grpc::Status& s,
+             grpc::StatusCode code, const std::vector<std::string>& names) {
+    Print(transport, what, CodeName(s.error_code()), s.error_message());
+    EXPECT_EQ(s.error_code(), code) << what << ": " << s.error_message();
+    for (const std::string& n : names) {
+      EXPECT_TRUE(absl::StrContains(s.error_message(), n))
+          << what << ": message does not name \"" << n << "\": " << s.error_message();
+    }
+  }
+
+  // Raw bytes as the request of a JobService method (what no generated
+  // client would send).
+  grpc::Status GrpcRaw(const std::string& method, const std::string& bytes) {
+    grpc::GenericStub generic(*channel_);
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    grpc::Slice slice(bytes);
+    grpc::ByteBuffer request(&slice, 1), response;
+    std::mutex mu;
+    std::condition_variable cv;
+    bool done = false;
+    grpc::Status status;
+    generic.UnaryCall(&ctx, "/laminate.v1.JobService/" + method, grpc::StubOptions(), &request,
+                      &response, [&](grpc::Status s) {
+                        std::lock_guard<std::mutex> lock(mu);
+                        status = s;
+                        done = true;
+                        cv.notify_all();
+                      });
+    std::unique_lock<std::mutex> lock(mu);
+    cv.wait(lock, [&] { return done; });
+    return status;
+  }
+
+  // REST: `method` `path` with `body`; expects HTTP `status` and every one
+  // of `names` in the JSON error body.
+  void Rest(const std::string& what, const std::string& method, const std::string& path,
+            const std::string& body, int status, std::vector<std::string> names) {
+    httplib::Client cli("127.0.0.1", server_->http_port());
+    cli.set_read_timeout(30, 0);
+    httplib::Result r = method == "POST"
+                            ? cli.Post(path.c_str(), body, "application/json")
+                            : (method == "DELETE" ? cli.Delete(path.c_str()) : cli.Get(path.c_str()));
+    ASSERT_TRUE(r) << what << ": no response (" << httplib::to_string(r.error()) << ")";
+    Print("REST", what, std::to_string(r->status), r->body);
+    for (unsigned char c : r->body) {
+      ASSERT_LT(c, 0x80) << what << ": the error body is not plain ASCII JSON: " << r->body;
+    }
+    EXPECT_EQ(r->status, status) << what << ": " << r->body;
+    for (const std::string& n : names) {
+      EXPECT_TRUE(absl::StrContains(r->body, n))
+          << what << ": body does not name \"" << n << "\": " << r->body;
+    }
+  }
+
+  static std::string CodeName(grpc::StatusCode c) {
+    switch (c) {
+      case grpc::StatusCode::OK: return "OK";
+      case grpc::StatusCode::INVALID_ARGUMENT: return "INVALID_ARGUMENT";
+      case grpc::StatusCode::NOT_FOUND: return "NOT_FOUND";
+      case grpc::StatusCode::RESOURCE_EXHAUSTED: return "RESOURCE_EXHAUSTED";
+      case grpc::StatusCode::INTERNAL: return "INTERNAL";
+      case grpc::StatusCode::FAILED_PRECONDITION: return "FAILED_PRECONDITION";
+      case grpc::StatusCode::UNIMPLEMENTED: return "UNIMPLEMENTED";
+      default: return absl::StrCat("code ", static_cast<int>(c));
+    }
+  }
+
+  static TempDir* dir_;
+  static ServerProcess* server_;
+  static std::shared_ptr<grpc::Channel>* channel_;
+};
+
+TempDir* BadInputTest::dir_ = nullptr;
+ServerProcess* BadInputTest::server_ = nullptr;
+std::shared_ptr<grpc::Channel>* BadInputTest::channel_ = nullptr;
+
+TEST_F(BadInputTest, MalformedMessages) {
+  // REST: text that is not JSON, cut short, or not an object.
+  Rest("malformed JSON", "POST", "/v1/jobs", R"({"scene": {"materials": [)", 400,
+       {"INVALID_ARGUMENT", "request body: Unexpected end of string"});
+  Rest("not JSON at all", "POST", "/v1/jobs", "scene=1", 400, {"request body: Unexpected token"});
+  Rest("empty body", "POST", "/v1/jobs", "", 400, {"request body: empty"});
+  // gRPC: bytes that are no SubmitJobRequest (a length running past the
+  // end). gRPC's own deserialisation refuses them before any laminate code
+  // runs, and (grpc 1.51, callback API) answers UNIMPLEMENTED with no text.
+  Check("gRPC", "undecodable protobuf bytes",
+        GrpcRaw("SubmitJob", std::string("\x0a\xff\xff\xff\xff\x0f", 6)),
+        grpc::StatusCode::UNIMPLEMENTED, {});
+  // No scene at all.
+  GrpcSubmitRequest("missing scene", v1::SubmitJobRequest(), grpc::StatusCode::INVALID_ARGUMENT,
+                    {"scene"});
+}
+
+TEST_F(BadInputTest, WrongTypes) {
+  Rest("wrong type: number for a list", "POST", "/v1/jobs", R"({"scene": {"materials": 3}})",
+       400, {"materials"});
+  Rest("wrong type: string for a number", "POST", "/v1/jobs",
+       absl::StrReplaceAll(absl::StrCat(R"({"scene": )", ValidSceneJson(), "}"),
+                           {{R"("mass_kg": 3.5e-3)", R"("mass_kg": "heavy")"}}),
+       400, {"projectile.mass_kg"});
+  Rest("wrong type: unknown enum name", "POST", "/v1/jobs",
+       absl::StrReplaceAll(absl::StrCat(R"({"scene": )", ValidSceneJson(), "}"),
+                           {{R"("symmetry": "QUARTER")", R"("symmetry": "EIGHTH")"}}),
+       400, {"symmetry"});
+  Rest("wrong type: negative for unsigned", "POST", "/v1/jobs",
+       absl::StrReplaceAll(absl::StrCat(R"({"scene": )", ValidSceneJson(), "}"),
+                           {{R"("end_time_s": 2e-5)", R"("end_time_s": 2e-5, "series_rows": -1)"}}),
+       400, {"controls.series_rows"});
+  // gRPC: an enum number outside the enum (binary protobuf keeps it).
+  v1::Scene scene = SmallScene();
+  scene.set_symmetry(static_cast<v1::Symmetry>(7));
+  GrpcSubmit("enum value outside the enum", scene, grpc::StatusCode::INVALID_ARGUMENT,
+             {"scene.symmetry"});
+}
+
+TEST_F(BadInputTest, NanAndInfinities) {
+  v1::Scene scene = SmallScene();
+  scene.mutable_materials(0)->set_elastic_modulus_pa(kNan);
+  GrpcSubmit("NaN", scene, grpc::StatusCode::INVALID_ARGUMENT,
+             {"scene.materials[0].elastic_modulus_pa", "nan"});
+  scene = SmallScene();
+  scene.mutable_projectile()->set_velocity_m_s(kInf);
+  GrpcSubmit("+Infinity", scene, grpc::StatusCode::INVALID_ARGUMENT,
+             {"scene.projectile.velocity_m_s"});
+  scene = SmallScene();
+  scene.mutable_target()->set_size_x_m(-kInf);
+  GrpcSubmit("-Infinity", scene, grpc::StatusCode::INVALID_ARGUMENT, {"scene.target.size_x_m"});
+  const std::string json = absl::StrCat(R"({"scene": )", ValidSceneJson(), "}");
+  Rest("NaN", "POST", "/v1/jobs",
+       absl::StrReplaceAll(json, {{R"("elastic_modulus_pa": 74e9)", R"("elastic_modulus_pa": "NaN")"}}),
+       400, {"scene.materials[0].elastic_modulus_pa"});
+  Rest("Infinity", "POST", "/v1/jobs",
+       absl::StrReplaceAll(json, {{R"("velocity_m_s": 100)", R"("velocity_m_s": "Infinity")"}}),
+       400, {"scene.projectile.velocity_m_s"});
+  Rest("1e999 (overflows to infinity)", "POST", "/v1/jobs",
+       absl::StrReplaceAll(json, {{R"("size_x_m": 0.02)", R"("size_x_m": 1e999)"}}), 400,
+       {"size_x_m"});
+  Rest("NaN in a query", "GET", "/v1/jobs/j-1/timeseries?start_time_s=nan", "", 400,
+       {"start_time_s"});
+}
+
+TEST_F(BadInputTest, NegativeAndZeroSizes) {
+  v1::Scene scene = SmallScene();
+  scene.mutable_target()->set_size_x_m(-0.02);
+  GrpcSubmit("negative size", scene, grpc::StatusCode::INVALID_ARGUMENT, {"scene.target.size_x_m"});
+  scene = SmallScene();
+  scene.mutable_plies(0)->set_element_length_m(0);
+  GrpcSubmit("zero element length", scene, grpc::StatusCode::INVALID_ARGUMENT,
+             {"scene.plies[0].element_length_m"});
+  scene = SmallScene();
+  scene.mutable_projectile()->set_mass_kg(0);
+  GrpcSubmit("zero mass", scene, grpc::StatusCode::INVALID_ARGUMENT, {"scene.projectile.mass_kg"});
+  const std::string json = absl::StrCat(R"({"scene": )", ValidSceneJson(), "}");
+  Rest("negative size", "POST", "/v1/jobs",
+       absl::StrReplaceAll(json, {{R"("size_y_m": 0.02)", R"("size_y_m": -1)"}}), 400,
+       {"scene.target.size_y_m"});
+  Rest("zero diameter", "POST", "/v1/jobs",
+       absl::StrReplaceAll(json, {{R"("diameter_m": 5e-3)", R"("diameter_m": 0)"}}), 400,
+       {"scene.projectile.diameter_m"});
+  Rest("negative page size", "GET", "/v1/jobs?page_size=-1", "", 400, {"page_size"});
+  Rest("negative after_sequence", "GET", "/v1/jobs/j-1/events?after_sequence=-5", "", 400,
+       {"after_sequence"});
+}
+
+TEST_F(BadInputTest, AbsurdSizes) {
+  v1::Scene scene = SmallScene();
+  scene.mutable_target()->set_size_x_m(1e3);
+  scene.mutable_target()->set_size_y_m(1e3);
+  GrpcSubmit("1 km target (nodes)", scene, grpc::StatusCode::INVALID_ARGUMENT, {"max_nodes"});
+  scene = SmallScene();
+  scene.mutable_controls()->set_end_time_s(1e43);
+  GrpcSubmit("end time 1e43 s (steps)", scene, grpc::StatusCode::INVALID_ARGUMENT,
+             {"controls.end_time_s", "max_steps"});
+  scene = SmallScene();
+  scene.mutable_controls()->set_series_rows(4000000000u);
+  GrpcSubmit("4e9 series rows", scene, grpc::StatusCode::INVALID_ARGUMENT,
+             {"scene.controls.series_rows"});
+  scene = SmallScene();
+  for (int i = 0; i < 500; ++i) scene.mutable_controls()->add_snapshot_times_s(1e-8 * (i + 1));
+  GrpcSubmit("500 snapshots", scene, grpc::StatusCode::INVALID_ARGUMENT,
+             {"scene.controls.snapshot_times_s"});
+  scene = SmallScene();
+  for (int i = 0; i < 20; ++i) *scene.add_plies() = scene.plies(0);
+  GrpcSubmit("21 plies", scene, grpc::StatusCode::INVALID_ARGUMENT, {"scene.plies"});
+  Rest("page size 10^12", "GET", "/v1/jobs?page_size=1000000000000", "", 400, {"page_size"});
+  Rest("velocity 1e6 m/s", "POST", "/v1/jobs",
+       absl::StrReplaceAll(absl::StrCat(R"({"scene": )", ValidSceneJson(), "}"),
+                           {{R"("velocity_m_s": 100)", R"("velocity_m_s": 1e6)"}}),
+       400, {"scene.projectile.velocity_m_s"});
+}
+
+TEST_F(BadInputTest, UnknownFields) {
+  Rest("unknown field in the scene", "POST", "/v1/jobs",
+       absl::StrReplaceAll(absl::StrCat(R"({"scene": )", ValidSceneJson(), "}"),
+                           {{R"("kind": "WOVEN")", R"("kind": "WOVEN", "kindd": 1)"}}),
+       400, {"scene.plies[0]) kindd", "Cannot find field"});
+  Rest("unknown top-level field", "POST", "/v1/jobs",
+       absl::StrCat(R"({"sceen": )", ValidSceneJson(), "}"), 400, {"sceen: Cannot find field"});
+  Rest("unknown query parameter", "GET", "/v1/jobs?stat=QUEUED", "", 400, {"stat"});
+  // Binary protobuf: a field number this server does not know is kept as an
+  // unknown field and ignored (the protobuf rule that lets old servers take
+  // new clients' messages); the job is accepted.
+  v1::SubmitJobRequest req;
+  *req.mutable_scene() = SmallScene();
+  req.set_force(true);
+  std::string bytes = req.SerializeAsString();
+  bytes += std::string("\xf8\x3e\x01", 3);  // field 999, varint 1
+  Check("gRPC", "unknown field number (binary)", GrpcRaw("SubmitJob", bytes),
+        grpc::StatusCode::OK, {});
+}
+
+TEST_F(BadInputTest, HugeStrings) {
+  // gRPC's default 4 MiB receive limit.
+  v1::Scene scene = SmallScene();
+  scene.set_name(std::string(5 << 20, 'x'));
+  GrpcSubmit("5 MiB scene name", scene, grpc::StatusCode::RESOURCE_EXHAUSTED, {"larger than max"});
+  // The REST body limit (16 MiB): 413.
+  Rest("17 MiB body", "POST", "/v1/jobs", std::string(17 << 20, ' '), 413,
+       {"RESOURCE_EXHAUSTED", "larger than"});
+  // A 1000-character id: the REST path check.
+  Rest("1000-character job id", "GET", "/v1/jobs/" + std::string(1000, 'a'), "", 400, {"id"});
+  v1::GetJobRequest get;
+  get.set_id(std::string(1000, 'a'));
+  grpc::ClientContext ctx;
+  v1::Job job;
+  Check("gRPC", "1000-character job id", Stub()->GetJob(&ctx, get, &job),
+        grpc::StatusCode::NOT_FOUND, {});
+}
+
+TEST_F(BadInputTest, InvalidUtf8) {
+  // JSON text with bytes that are not UTF-8 inside a string.
+  Rest("invalid UTF-8 in a string", "POST", "/v1/jobs",
+       absl::StrReplaceAll(absl::StrCat(R"({"scene": )", ValidSceneJson(), "}"),
+                           {{R"("name": "t")", "\"name\": \"\xff\xfe\""}}),
+       400, {"request body: Encountered non UTF-8 code points", "\\ufffd"});
+  // Binary protobuf: proto3 strings must be UTF-8; gRPC's deserialisation
+  // refuses the message (UNIMPLEMENTED, as for any undecodable request).
+  v1::SubmitJobRequest req;
+  *req.mutable_scene() = SmallScene();
+  std::string bytes = req.SerializeAsString();
+  const std::string name = req.scene().name();
+  const size_t at = bytes.find(name);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at] = '\xff';
+  Check("gRPC", "invalid UTF-8 in a string", GrpcRaw("SubmitJob", bytes),
+        grpc::StatusCode::UNIMPLEMENTED, {});
+}
+
+TEST_F(BadInputTest, PathLikeIds) {
+  Rest("../x in the path", "GET", "/v1/jobs/../x", "", 404, {});
+  // Decoded to "..", a well-formed id ([A-Za-z0-9._-]) that names no job:
+  // ids are keys of a SQLite table, never file names.
+  Rest("%2e%2e (encoded ..)", "GET", "/v1/jobs/%2e%2e", "", 404, {"job .. not found"});
+  Rest("..%2fx (encoded /)", "GET", "/v1/jobs/..%2fx", "", 404, {});
+  Rest("%00 in an id", "GET", "/v1/jobs/a%00b", "", 400, {"id"});
+  Rest("bad percent escape", "GET", "/v1/jobs?state=%zz", "", 400, {});
+  for (const std::string id : {"../x", "..", "/etc/passwd", "%2e%2e"}) {
+    v1::GetJobRequest get;
+    get.set_id(id);
+    grpc::ClientContext ctx;
+    v1::Job job;
+    Check("gRPC", "id \"" + id + "\"", Stub()->GetJob(&ctx, get, &job),
+          grpc::StatusCode::NOT_FOUND, {});
+  }
+}
+
+}  // namespace
+}  // namespace laminate::testing

@@ -18,6 +18,8 @@ packages=(
   libcpp-httplib-dev libcli11-dev libspdlog-dev libfmt-dev
   # the smoke scripts parse JSON and talk HTTP
   curl jq python3
+  # CI: libFuzzer targets (clang + its runtimes); gcc's ASan/UBSan/TSan come with build-essential
+  clang libclang-rt-14-dev
 )
 if [[ "${1:-}" == "--slurm" ]]; then
   packages+=(slurmctld slurmd slurm-client munge)

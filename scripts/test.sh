@@ -8,3 +8,5 @@ jobs=$(nproc)
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j "$jobs"
 ctest --test-dir build --output-on-failure -j "$jobs"
+bash scripts/ci/sanitizers.sh   # ASan+UBSan: whole suite; TSan: server and client tests
+bash scripts/ci/fuzz.sh         # libFuzzer targets, 60 s each from fuzz/corpus

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# CI stage: the whole test suite under AddressSanitizer + UndefinedBehavior-
+# Sanitizer (build-asan), and the server and client tests (ctest labels
+# service and client: tests/service, tests/rest_server, tests/faults,
+# tests/badinput, tests/rest, the client tests) under ThreadSanitizer
+# (build-tsan). The child processes the tests start (laminate-server,
+# laminate-worker, laminatectl) are sanitized too; every process writes its
+# report to build-*/sanitizer-logs/, and any report there fails the stage,
+# also one from a process whose exit code no test looks at.
+#   scripts/ci/sanitizers.sh [address|thread]   (default: both)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+jobs=$(nproc)
+launcher=()
+command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+root=$(pwd)
+stages=("${@:-address thread}")
+read -r -a stages <<< "${stages[*]}"
+
+check_logs() {
+  local dir=$1
+  if compgen -G "$dir/*" > /dev/null; then
+    echo "sanitizers: reports in $dir:"
+    for f in "$dir"/*; do echo "== $f"; head -n 80 "$f"; done
+    return 1
+  fi
+}
+
+for stage in "${stages[@]}"; do
+  start=$SECONDS
+  case $stage in
+    address)
+      dir=build-asan
+      cmake -S . -B $dir -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLAMINATE_SANITIZE=address "${launcher[@]}"
+      cmake --build $dir -j "$jobs"
+      logs=$root/$dir/sanitizer-logs
+      rm -rf "$logs" && mkdir -p "$logs"
+      # Each process logs to its own file; halt on the first finding.
+      ASAN_OPTIONS="log_path=$logs/asan:detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1" \
+      UBSAN_OPTIONS="log_path=$logs/ubsan:print_stacktrace=1:halt_on_error=1" \
+        ctest --test-dir $dir --output-on-failure -j "$jobs"
+      check_logs "$logs"
+      ;;
+    thread)
+      dir=build-tsan
+      cmake -S . -B $dir -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLAMINATE_SANITIZE=thread "${launcher[@]}"
+      # Only the server and client tests (and what they start): the solver's
+      # own tests are single-process physics, covered by the ASan stage.
+      targets=()
+      for t in service_tests rest_server_tests fault_tests bad_input_tests rest_tests \
+               laminate_client_tests load_test; do
+        cmake --build $dir --target help | grep -q "^$t:" && targets+=("$t")
+      done
+      cmake --build $dir -j "$jobs" --target "${targets[@]}"
+      logs=$root/$dir/sanitizer-logs
+      rm -rf "$logs" && mkdir -p "$logs"
+      TSAN_OPTIONS="log_path=$logs/tsan:halt_on_error=0:second_deadlock_stack=1:suppressions=$root/scripts/ci/tsan.supp" \
+        ctest --test-dir $dir --output-on-failure -j "$jobs" -L 'service|client'
+      check_logs "$logs"
+      ;;
+    *) echo "sanitizers: unknown stage $stage (address|thread)"; exit 2 ;;
+  esac
+  echo "sanitizers: $stage stage took $((SECONDS - start)) s"
+done

@@ -650,7 +650,7 @@ void JobManager::DispatchLoop() {
 absl::StatusOr<v1::HeartbeatResponse> JobManager::Heartbeat(const v1::HeartbeatRequest& request) {
   SawWorker(request.worker_id());
   v1::HeartbeatResponse response;
-  RETURN_IF_ERROR(FailIfStoreFull(request.job_id(), request.token(), store_->Write([&](Txn& txn) -> absl::Status {
+  absl::Status written = store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
     ASSIGN_OR_RETURN(LeaseRow row, CheckLease(db, request.job_id(), request.token()));
     const int64_t deadline = NowMicros() + absl::ToInt64Microseconds(options_.lease);
@@ -669,7 +669,8 @@ absl::StatusOr<v1::HeartbeatResponse> JobManager::Heartbeat(const v1::HeartbeatR
     response.set_cancel(row.cancel_requested);
     response.set_deadline_unix_ms(deadline / 1000);
     return absl::OkStatus();
-  })));
+  });
+  RETURN_IF_ERROR(FailIfStoreFull(request.job_id(), request.token(), std::move(written)));
   return response;
 }
 
@@ -683,13 +684,14 @@ absl::Status JobManager::UploadSeries(const v1::UploadSeriesRequest& request) {
   for (int i = 0; i < cols; ++i)
     if (request.columns(i) == "time_s") time_col = i;
   const std::string columns = absl::StrJoin(request.columns(), ",");
-  return FailIfStoreFull(request.job_id(), request.token(), store_->Write([&](Txn& txn) -> absl::Status {
+  absl::Status written = store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
     RETURN_IF_ERROR(CheckLease(db, request.job_id(), request.token()).status());
     RETURN_IF_ERROR(job_store::Update(db, request.job_id(), {{"series_columns", columns}}));
     return job_store::PutSeriesRows(db, request.job_id(), request.token(), request.first_row(), cols,
                                     time_col, request.values().data(), request.values_size() / cols);
-  }));
+  });
+  return FailIfStoreFull(request.job_id(), request.token(), std::move(written));
 }
 
 absl::Status JobManager::UploadSnapshot(const v1::UploadSnapshotRequest& request) {
@@ -697,12 +699,13 @@ absl::Status JobManager::UploadSnapshot(const v1::UploadSnapshotRequest& request
       request.index() < 0) {
     return absl::InvalidArgumentError("part/parts/index out of range");
   }
-  return FailIfStoreFull(request.job_id(), request.token(), store_->Write([&](Txn& txn) -> absl::Status {
+  absl::Status written = store_->Write([&](Txn& txn) -> absl::Status {
     RETURN_IF_ERROR(CheckLease(txn.db(), request.job_id(), request.token()).status());
     return job_store::PutSnapshotPart(txn.db(), request.job_id(), request.token(), request.index(),
                                       request.part(), request.parts(), request.time_s(),
                                       request.data());
-  }));
+  });
+  return FailIfStoreFull(request.job_id(), request.token(), std::move(written));
 }
 
 absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJobRequest& request) {
@@ -710,7 +713,7 @@ absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJ
   v1::CompleteJobResponse response;
   double run_seconds = -1;
   bool finished_now = false;
-  RETURN_IF_ERROR(FailIfStoreFull(request.job_id(), request.token(), store_->Write([&](Txn& txn) -> absl::Status {
+  absl::Status written = store_->Write([&](Txn& txn) -> absl::Status {
     Db& db = txn.db();
     const std::string& id = request.job_id();
     ASSIGN_OR_RETURN(LeaseRow row, job_store::LoadLease(db, id));
@@ -789,7 +792,8 @@ absl::StatusOr<v1::CompleteJobResponse> JobManager::Complete(const v1::CompleteJ
     response.set_state(state);
     finished_now = true;
     return absl::OkStatus();
-  })));
+  });
+  RETURN_IF_ERROR(FailIfStoreFull(request.job_id(), request.token(), std::move(written)));
   if (finished_now) {
     spdlog::info("event=job_finished job={} state={} worker={} run_s={:.3f} rows={} reason=\"{}\"",
                  request.job_id(), Job::State_Name(response.state()), request.worker_id(),

@@ -54,9 +54,18 @@ for stage in "${stages[@]}"; do
       cmake --build $dir -j "$jobs" --target "${targets[@]}"
       logs=$root/$dir/sanitizer-logs
       rm -rf "$logs" && mkdir -p "$logs"
-      TSAN_OPTIONS="log_path=$logs/tsan:halt_on_error=0:second_deadlock_stack=1:suppressions=$root/scripts/ci/tsan.supp" \
+      # Debian's gRPC, Protobuf and Abseil are not instrumented: TSan cannot
+      # see their synchronisation and reports every buffer they pass between
+      # threads. So: no interceptor reports from those libraries, a report
+      # does not change a process's exit code (exitcode=0), and the stage
+      # fails on the reports whose access is in laminate's own code
+      # (tsan_own_reports.sh); all reports stay in $logs.
+      TSAN_OPTIONS="log_path=$logs/tsan:exitcode=0:ignore_noninstrumented_modules=1:second_deadlock_stack=1:suppressions=$root/scripts/ci/tsan.supp" \
         ctest --test-dir $dir --output-on-failure -j "$jobs" -L 'service|client'
-      check_logs "$logs"
+      echo "sanitizers: $(cat "$logs"/* 2> /dev/null | grep -c '^WARNING: ThreadSanitizer') TSan reports in all, in $logs"
+      if compgen -G "$logs/*" > /dev/null; then
+        bash scripts/ci/tsan_own_reports.sh "$logs"/*
+      fi
       ;;
     *) echo "sanitizers: unknown stage $stage (address|thread)"; exit 2 ;;
   esac

@@ -26,6 +26,8 @@ packages=(
   # the Python client (generated with protobuf-compiler-grpc's grpc_python_plugin)
   # and its Optuna example, for Debian's own /usr/bin/python3
   python3-grpcio python3-protobuf python3-optuna
+  # CI: libFuzzer targets (clang + its runtimes); gcc's ASan/UBSan/TSan come with build-essential
+  clang libclang-rt-14-dev
 )
 if [[ "${1:-}" == "--slurm" ]]; then
   packages+=(slurmctld slurmd slurm-client munge)

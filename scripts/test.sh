@@ -9,3 +9,5 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j "$jobs"
 bash scripts/ci/slurm.sh ci-start && export LAMINATE_REQUIRE_SLURM=1 && trap 'bash scripts/ci/slurm.sh ci-stop' EXIT  # tests/slurm run against a real single-node Slurm
 ctest --test-dir build --output-on-failure -j "$jobs"
+bash scripts/ci/sanitizers.sh   # ASan+UBSan: whole suite; TSan: server and client tests
+bash scripts/ci/fuzz.sh         # libFuzzer targets, 30 s each from fuzz/corpus

@@ -175,11 +175,7 @@ JobManager::JobManager(Store* store, JobManagerOptions options)
     : store_(store),
       options_(std::move(options)),
       hub_(options_.watcher_buffer),
-      submit_limiter_(options_.submit_rate_per_s, options_.submit_burst) {
-  std::random_device rd;
-  id_state_ = (static_cast<uint64_t>(rd()) << 32) ^ rd() ^
-              static_cast<uint64_t>(NowMicros());
-}
+      submit_limiter_(options_.submit_rate_per_s, options_.submit_burst) {}
 
 JobManager::~JobManager() { Stop(); }
 
@@ -199,16 +195,7 @@ void JobManager::Stop() {
   if (dispatcher_.joinable()) dispatcher_.join();
 }
 
-std::string JobManager::NewJobId() {
-  std::lock_guard<std::mutex> lock(id_mu_);
-  // splitmix64: unique per call, unpredictable enough for ids.
-  id_state_ += 0x9e3779b97f4a7c15ULL;
-  uint64_t z = id_state_;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  z ^= z >> 31;
-  return absl::StrFormat("j-%016x", z);
-}
+std::string JobManager::NewJobId() { return ids_.Next("j-"); }
 
 void JobManager::NotifyWork() {
   std::function<void()> listener;

@@ -27,6 +27,7 @@
 #include "laminate/v1/worker.pb.h"
 #include "server/auth/principal.h"
 #include "server/common/histogram.h"
+#include "server/common/id_generator.h"
 #include "server/core/progress_hub.h"
 #include "server/core/rate_limiter.h"
 #include "server/store/executor_store.h"
@@ -273,8 +274,7 @@ class JobManager {
   std::thread dispatcher_;
   std::atomic<bool> accepting_{true};
 
-  std::mutex id_mu_;
-  uint64_t id_state_ ABSL_GUARDED_BY(id_mu_);
+  IdGenerator ids_;
 
   Histogram run_seconds_{{0.01, 0.05, 0.1, 0.5, 1, 5, 10, 30, 60, 300, 900, 3600}};
   std::atomic<int64_t> submitted_{0}, cached_{0}, completed_{0}, lapsed_{0};

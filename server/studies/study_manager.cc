@@ -39,11 +39,7 @@ double SeriesNorm(const std::vector<double>& t, const std::vector<double>& x) {
 }  // namespace
 
 StudyManager::StudyManager(Store* store, JobManager* jobs, StudyManagerOptions options)
-    : store_(store), jobs_(jobs), options_(options) {
-  std::random_device rd;
-  id_state_ = (static_cast<uint64_t>(rd()) << 32) ^ rd() ^
-              static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
-}
+    : store_(store), jobs_(jobs), options_(options) {}
 
 StudyManager::~StudyManager() { Stop(); }
 
@@ -63,15 +59,7 @@ void StudyManager::Stop() {
   if (driver_.joinable()) driver_.join();
 }
 
-std::string StudyManager::NewStudyId() {
-  std::lock_guard<std::mutex> lock(id_mu_);
-  id_state_ += 0x9e3779b97f4a7c15ULL;
-  uint64_t z = id_state_;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  z ^= z >> 31;
-  return absl::StrFormat("s-%016x", z);
-}
+std::string StudyManager::NewStudyId() { return ids_.Next("s-"); }
 
 void StudyManager::Changed() {
   {

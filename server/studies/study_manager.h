@@ -20,6 +20,7 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "laminate/v1/study.pb.h"
+#include "server/common/id_generator.h"
 #include "server/core/job_manager.h"
 #include "server/store/store.h"
 
@@ -85,8 +86,7 @@ class StudyManager {
   std::map<std::string, std::map<std::string, std::string>> rejected_;
   std::map<std::string, double> series_norms_;
 
-  std::mutex id_mu_;
-  uint64_t id_state_ ABSL_GUARDED_BY(id_mu_);
+  IdGenerator ids_;
 };
 
 }  // namespace laminate::server

@@ -21,10 +21,15 @@ stages=("${@:-address thread}")
 read -r -a stages <<< "${stages[*]}"
 
 check_logs() {
-  local dir=$1
-  if compgen -G "$dir/*" > /dev/null; then
+  # A report is an ERROR (ASan, LSan) or a runtime error (UBSan); a file
+  # holding only LSan's count of suppressed third-party leaks is not one.
+  local dir=$1 found=()
+  for f in "$dir"/*; do
+    [[ -e $f ]] && grep -qE 'ERROR: |runtime error' "$f" && found+=("$f")
+  done
+  if ((${#found[@]} > 0)); then
     echo "sanitizers: reports in $dir:"
-    for f in "$dir"/*; do echo "== $f"; head -n 80 "$f"; done
+    for f in "${found[@]}"; do echo "== $f"; head -n 80 "$f"; done
     return 1
   fi
 }
@@ -39,7 +44,7 @@ for stage in "${stages[@]}"; do
       logs=$root/$dir/sanitizer-logs
       rm -rf "$logs" && mkdir -p "$logs"
       # Each process logs to its own file; halt on the first finding.
-      LSAN_OPTIONS="suppressions=$root/scripts/ci/lsan.supp" \
+      LSAN_OPTIONS="suppressions=$root/scripts/ci/lsan.supp:print_suppressions=0" \
       ASAN_OPTIONS="log_path=$logs/asan:detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1" \
       UBSAN_OPTIONS="log_path=$logs/ubsan:print_stacktrace=1:halt_on_error=1" \
         ctest --test-dir $dir --output-on-failure -j "$jobs"

@@ -66,7 +66,10 @@ for stage in "${stages[@]}"; do
       # Two client tests time a reconnecting stream against a fake service
       # and miss their deadlines at TSan's 5-15x slowdown (no race reported);
       # they run in the normal and ASan stages (README, Known limits).
-      tsan_timing='RestGatewayTest.StopClosesOpenStreamsAndReturns|JobClientTest.WatchOutlivesStreamsTheServerEndsEarly'
+      # python_client_test needs the generated Python modules (target
+      # laminate_python), not built here: the Python client is a client of
+      # the server the other service tests already drive under TSan.
+      tsan_timing='RestGatewayTest.StopClosesOpenStreamsAndReturns|JobClientTest.WatchOutlivesStreamsTheServerEndsEarly|python_client_test'
       # Debian's gRPC, Protobuf and Abseil are not instrumented: TSan cannot
       # see their synchronisation and reports every buffer they pass between
       # threads. So: no interceptor reports from those libraries, a report

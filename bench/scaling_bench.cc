@@ -247,10 +247,19 @@ void Large(const Args& a) {
   probe->reset();  // the runs below build their own
   const auto est = laminate::solver::EstimateScene(s);
   if (!est.ok()) Die(std::string(est.status().message()));
+  // The ledger is sampled every `stride` steps (solver/simulation.cc: the run's
+  // steps over its series rows, at most 50); a short run of the scene's rows
+  // would sample every step and pay a full kinetic-energy pass per step. Keep
+  // the stride the full-length run of this target has.
+  const double full_steps = static_cast<double>(est->max_steps);
+  const int stride = static_cast<int>(
+      std::clamp(full_steps / std::max(2, s.controls.series_rows), 1.0, 50.0));
   s.controls.end_time_s = a.steps * est->time_step_s;
-  std::printf("load average %s; %s as a full model, %.0f x %.0f mm, %.3g mm elements, %d steps\n",
+  s.controls.series_rows = std::max(2, a.steps / stride);
+  std::printf("load average %s; %s as a full model, %.0f x %.0f mm, %.3g mm elements, %d steps, "
+              "ledger sampled every %d steps (as in the full %.0f-step run)\n",
               LoadAverage().c_str(), a.scene.c_str(), a.size * 1e3, a.size * 1e3,
-              a.element * 1e3, a.steps);
+              a.element * 1e3, a.steps, stride, full_steps);
   std::printf("| threads | nodes | wall per step ms (median of %d) | ns per node-step | speed-up | "
               "CPU per step ms (all threads) | result hash |\n|---|---|---|---|---|---|---|\n",
               a.repeats);

@@ -52,12 +52,31 @@ double StoredEnergyAt(const std::vector<PlyState>& plies, double back) {
   return u;
 }
 
-double TargetKinetic(const std::vector<PlyState>& plies) {
-  double k = 0;
-  for (const PlyState& p : plies) {
-    for (int n = 0; n < p.nodes(); ++n)
-      k += 0.5 * p.mass[n] * (p.vx[n] * p.vx[n] + p.vy[n] * p.vy[n] + p.vz[n] * p.vz[n]);
+double TargetKinetic(const std::vector<PlyState>& plies, ThreadPool* pool,
+                     std::vector<double>* rows) {
+  std::vector<int> first_row(plies.size() + 1, 0);
+  for (size_t k = 0; k < plies.size(); ++k) first_row[k + 1] = first_row[k] + plies[k].ny;
+  rows->assign(first_row.back(), 0.0);
+  const int chunks = pool != nullptr ? pool->threads() : 1;  // per ply
+  auto chunk = [&](int item) {
+    const PlyState& p = plies[item / chunks];
+    const int c = item % chunks;
+    double* out = rows->data() + first_row[item / chunks];
+    for (int j = p.ny * c / chunks; j < p.ny * (c + 1) / chunks; ++j) {
+      double k = 0;
+      for (int n = j * p.nx; n < (j + 1) * p.nx; ++n)
+        k += 0.5 * p.mass[n] * (p.vx[n] * p.vx[n] + p.vy[n] * p.vy[n] + p.vz[n] * p.vz[n]);
+      out[j] = k;
+    }
+  };
+  const int items = static_cast<int>(plies.size()) * chunks;
+  if (pool != nullptr) {
+    pool->ParallelFor(items, chunk);
+  } else {
+    for (int i = 0; i < items; ++i) chunk(i);
   }
+  double k = 0;
+  for (double v : *rows) k += v;
   return k;
 }
 
@@ -111,7 +130,7 @@ EnergyLedger LedgerRow::ToLedger(double k) const {
   return l;
 }
 
-void LedgerSampler::Begin(const std::vector<PlyState>& plies,
+void LedgerSampler::Begin(ThreadPool& pool, const std::vector<PlyState>& plies,
                           const std::vector<BondedInterface>& interfaces,
                           const ProjectileState& proj, const LossTotals& losses, double t) {
   pending_ = true;
@@ -122,7 +141,7 @@ void LedgerSampler::Begin(const std::vector<PlyState>& plies,
   row_.external_j = losses.external_j;
   row_.projectile_kinetic_j = proj.prescribed ? losses.projectile_initial_j
                                               : 0.5 * proj.mass_kg * proj.vz_m_s * proj.vz_m_s;
-  row_.target_kinetic_j = TargetKinetic(plies);
+  row_.target_kinetic_j = TargetKinetic(plies, &pool, &row_kinetic_);
   row_.merge_j = MergeLost(interfaces);
   row_.sphere_j = losses.sphere_j;
   row_.ply_contact_j = losses.ply_contact_j;
@@ -148,7 +167,8 @@ LedgerRow LedgerSampler::Direct(const std::vector<PlyState>& plies,
   r.external_j = losses.external_j;
   r.projectile_kinetic_j = proj.prescribed ? losses.projectile_initial_j
                                            : 0.5 * proj.mass_kg * proj.vz_m_s * proj.vz_m_s;
-  r.target_kinetic_j = TargetKinetic(plies);
+  std::vector<double> rows;
+  r.target_kinetic_j = TargetKinetic(plies, nullptr, &rows);
   const ForceTotals f = SumForceTallies(plies);
   r.elastic_j = 0.5 * (StoredEnergyAt(plies, dt) + StoredEnergyAt(plies, 0.0));
   r.viscous_j = f.viscous_j;

@@ -16,6 +16,7 @@
 #include "solver/model.h"
 #include "solver/run_result.h"
 #include "solver/sphere_contact.h"
+#include "solver/thread_pool.h"
 
 namespace laminate::solver::internal {
 
@@ -37,7 +38,12 @@ ForceTotals SumForceTallies(const std::vector<PlyState>& plies);
 // by `back_s` along the half-step velocities (u - v back_s: the positions of
 // the step before when back_s = dt), with the current element states.
 double StoredEnergyAt(const std::vector<PlyState>& plies, double back_s);
-double TargetKinetic(const std::vector<PlyState>& plies);
+// Target kinetic energy, summed per node row and then over the rows in a fixed
+// order, so the sum has the same bits for any thread count. With a pool the
+// rows are split over its threads (at 1e6 nodes a serial pass at every sample
+// step was the largest serial part of a step). `rows` is scratch.
+double TargetKinetic(const std::vector<PlyState>& plies, ThreadPool* pool,
+                     std::vector<double>* rows);
 double MergeLost(const std::vector<BondedInterface>& interfaces);
 
 struct LedgerRow {
@@ -62,8 +68,9 @@ class LedgerSampler {
   // After the element pass of every energy step.
   void OnForces(const ForceTotals& f) { latest_ = f; }
   // At a sample step, after the corrections: kinetic at t + dt/2.
-  void Begin(const std::vector<PlyState>& plies, const std::vector<BondedInterface>& interfaces,
-             const ProjectileState& proj, const LossTotals& losses, double t);
+  void Begin(ThreadPool& pool, const std::vector<PlyState>& plies,
+             const std::vector<BondedInterface>& interfaces, const ProjectileState& proj,
+             const LossTotals& losses, double t);
   // At the next step, after its element pass.
   LedgerRow Finish();
   // The state at the end of the run, evaluated directly.
@@ -79,6 +86,7 @@ class LedgerSampler {
   double t_ = 0;
   ForceTotals latest_, at_begin_;
   LedgerRow row_;
+  std::vector<double> row_kinetic_;
 };
 
 }  // namespace laminate::solver::internal

@@ -42,7 +42,10 @@ class SimulationImpl : public Simulation {
       : scene_(scene), m_(std::move(model)), flush_denormals_(opt.flush_denormals),
         pool_(std::max(1, opt.threads), opt.flush_denormals),
         bonds_(scene.model.bond_break_both_directions, 8) {
-    updater_.Init(&m_.plies, pool_.threads());
+    // Four row blocks per thread: the threads take blocks as they come free,
+    // which evens out a thread the host slows (measured: 1.71-1.81x at 2
+    // threads with one block each, 1.86-1.94x with four; BENCHMARKS.md).
+    updater_.Init(&m_.plies, pool_.threads() == 1 ? 1 : 4 * pool_.threads());
     if (opt.without_projectile) {
       m_.contact_plies.clear();
       m_.projectile.mass_kg = 0;
@@ -180,7 +183,8 @@ RunResult SimulationImpl::Run(Observer* observer) {
   const double v0 = proj.vz_m_s;
   const double k0 = 0.5 * proj.mass_kg * v0 * v0;
   losses_.projectile_initial_j = k0;
-  losses_.initial_kinetic_j = k0 + internal::TargetKinetic(m_.plies);
+  std::vector<double> kinetic_rows;
+  losses_.initial_kinetic_j = k0 + internal::TargetKinetic(m_.plies, nullptr, &kinetic_rows);
 
   // Ledger samples: every `stride` steps; energy on that step and the next
   // (stored energy is averaged over t_n, t_n+1 around the half-step kinetic).
@@ -298,7 +302,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
     }
     // Kinetic at t + dt/2 and the losses so far; stored energy completes next step.
     if (sample && !stop) {
-      sampler.Begin(m_.plies, m_.interfaces, proj, losses_, t1);
+      sampler.Begin(pool_, m_.plies, m_.interfaces, proj, losses_, t1);
       sampled = kinematics_now();
     }
 

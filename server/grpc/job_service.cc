@@ -219,7 +219,12 @@ class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk>
   void OnDone() override { delete this; }
 
  private:
+  // Open and each Next run on pool threads, one at a time: the next is
+  // scheduled by OnWriteDone of the write the previous one started. gRPC
+  // orders them, but through its own (uninstrumented) synchronisation; the
+  // mutex states the ordering where ThreadSanitizer can see it.
   void Open() {
+    std::lock_guard<std::mutex> lock(mu_);
     absl::StatusOr<Principal> caller = AuthenticateCall(auth_, authorization_, Api::kJobs);
     absl::StatusOr<SeriesCursor> cursor =
         caller.ok() ? manager_->OpenSeries(*caller, request_)
@@ -229,9 +234,13 @@ class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk>
       return;
     }
     cursor_ = std::move(*cursor);
-    Next();
+    NextLocked();
   }
   void Next() {
+    std::lock_guard<std::mutex> lock(mu_);
+    NextLocked();
+  }
+  void NextLocked() {
     if (cancelled_) {
       Finish(grpc::Status::CANCELLED);
       return;
@@ -253,8 +262,9 @@ class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk>
   const Authenticator* const auth_;
   const std::string authorization_;
   const v1::GetTimeSeriesRequest request_;
-  SeriesCursor cursor_;
-  v1::TimeSeriesChunk chunk_;
+  std::mutex mu_;
+  SeriesCursor cursor_;        // guarded by mu_
+  v1::TimeSeriesChunk chunk_;  // guarded by mu_; read by gRPC during a write
   std::atomic<bool> cancelled_{false};
 };
 

@@ -19,7 +19,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_join.h"
-#include "absl/synchronization/mutex.h"
+#include "server/common/mutex.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "google/protobuf/util/json_util.h"
@@ -173,12 +173,12 @@ class RestGateway::Impl {
    public:
     CallRegistration(Impl* impl, grpc::ClientContext* context)
         : impl_(impl), context_(context) {
-      absl::MutexLock lock(&impl_->mu_);
+      MutexLock lock(&impl_->mu_);
       impl_->calls_.insert(context_);
       if (impl_->stopping_) context_->TryCancel();
     }
     ~CallRegistration() {
-      absl::MutexLock lock(&impl_->mu_);
+      MutexLock lock(&impl_->mu_);
       impl_->calls_.erase(context_);
     }
     CallRegistration(const CallRegistration&) = delete;
@@ -205,7 +205,7 @@ class RestGateway::Impl {
     }
     StreamPump<Response>& pump() { return pump_; }
     bool gateway_stopping() {
-      absl::MutexLock lock(&impl_->mu_);
+      MutexLock lock(&impl_->mu_);
       return impl_->stopping_;
     }
 
@@ -251,7 +251,7 @@ class RestGateway::Impl {
   int port_ = 0;
   std::atomic<int> active_streams_{0};
 
-  absl::Mutex mu_;
+  Mutex mu_;
   std::set<grpc::ClientContext*> calls_ ABSL_GUARDED_BY(mu_);
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   bool stopped_ ABSL_GUARDED_BY(mu_) = false;
@@ -356,7 +356,7 @@ absl::Status RestGateway::Impl::Start() {
 
 void RestGateway::Impl::Stop() {
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     if (stopped_) return;
     stopped_ = true;
     stopping_ = true;
@@ -373,7 +373,7 @@ void RestGateway::Impl::Stop() {
 }
 
 void RestGateway::Impl::CountResponse(int status) {
-  absl::MutexLock lock(&mu_);
+  MutexLock lock(&mu_);
   ++responses_by_code_[status];
 }
 
@@ -585,7 +585,7 @@ void RestGateway::Impl::HandleMetrics(httplib::Response& res) {
                   "REST gateway by status code.\n"
                   "# TYPE laminate_http_responses_total counter\n");
   {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     for (const auto& [code, count] : responses_by_code_) {
       absl::StrAppend(&text, "laminate_http_responses_total{code=\"", code,
                       "\"} ", count, "\n");

@@ -11,7 +11,7 @@
 #include <utility>
 
 #include "absl/base/thread_annotations.h"
-#include "absl/synchronization/mutex.h"
+#include "server/common/mutex.h"
 #include "absl/time/time.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/support/client_callback.h"
@@ -38,7 +38,7 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
   template <typename Bind>
   void Start(Bind bind) {
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       started_ = true;
     }
     bind(&context_, this);
@@ -52,7 +52,7 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
   Next WaitNext(absl::Duration timeout, Response* out) {
     bool resume = false;
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       mu_.AwaitWithTimeout(absl::Condition(this, &StreamPump::Ready), timeout);
       if (queue_.empty()) return done_ ? Next::kDone : Next::kTimeout;
       *out = std::move(queue_.front());
@@ -71,7 +71,7 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
     context_.TryCancel();
     bool release = false;
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       cancelled_ = true;
       if (paused_) {
         paused_ = false;
@@ -83,12 +83,12 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
 
   // Returns at once if Start() was never called.
   void WaitDone() {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     mu_.Await(absl::Condition(this, &StreamPump::DoneOrNeverStarted));
   }
 
   grpc::Status status() {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     return status_;
   }
 
@@ -100,7 +100,7 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
     bool more = false;
     bool release = false;
     {
-      absl::MutexLock lock(&mu_);
+      MutexLock lock(&mu_);
       queue_.push_back(std::move(buffer_));
       buffer_.Clear();
       if (cancelled_) {
@@ -116,7 +116,7 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
   }
 
   void OnDone(const grpc::Status& status) override {
-    absl::MutexLock lock(&mu_);
+    MutexLock lock(&mu_);
     status_ = status;
     done_ = true;
   }
@@ -133,7 +133,7 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
   grpc::ClientContext context_;
   Response buffer_;  // owned by the outstanding read
 
-  absl::Mutex mu_;
+  Mutex mu_;
   std::deque<Response> queue_ ABSL_GUARDED_BY(mu_);
   bool started_ ABSL_GUARDED_BY(mu_) = false;
   bool paused_ ABSL_GUARDED_BY(mu_) = false;  // full: no read outstanding

@@ -47,18 +47,8 @@ using v1::Job;
 
 bool IsFinal(Job::State s) { return s == Job::SUCCEEDED || s == Job::FAILED || s == Job::CANCELLED; }
 
-// A bigger target pushed slowly for `end_time_s`: runs for seconds.
-v1::Scene LongScene(double end_time_s) {
-  v1::Scene s = SmallScene(0.1, end_time_s);
-  s.set_name("fault-test long");
-  s.mutable_target()->set_size_x_m(0.06);
-  s.mutable_target()->set_size_y_m(0.06);
-  s.mutable_projectile()->set_prescribed_velocity(true);
-  s.mutable_controls()->set_progress_interval_s(end_time_s / 200);
-  s.mutable_controls()->set_time_step_safety(0.5);
-  s.mutable_controls()->set_max_energy_residual(1e30);
-  return s;
-}
+// The long scene of tests/service/test_scenes.h under this program's name.
+constexpr const char* kLong = "fault-test long";
 
 v1::RunSummary Comparable(v1::RunSummary s) {
   s.clear_wall_time_s();
@@ -356,7 +346,7 @@ TEST_F(FaultTest, KillNineDuringHeavyWritesLosesNoAcceptedJob) {
 // refused by the fencing token, and it abandons the job.
 TEST_F(FaultTest, HungWorkerIsFencedAfterItsLeaseLapses) {
   StartServer(2);
-  const v1::Scene scene = LongScene(12e-3);
+  const v1::Scene scene = LongScene(12e-3, kLong);
   Job job = SubmitOk(scene);
   const int stale_pid = WorkerPid(WaitProgress(job.id()));
   ASSERT_GT(stale_pid, 0);
@@ -394,7 +384,7 @@ TEST_F(FaultTest, HungWorkerIsFencedAfterItsLeaseLapses) {
 // executor starts a new worker, and the job is run again to the same result.
 TEST_F(FaultTest, WorkerStoppedWithSigtermMidJobIsRetried) {
   StartServer(1);
-  const v1::Scene scene = LongScene(10e-3);
+  const v1::Scene scene = LongScene(10e-3, kLong);
   Job job = SubmitOk(scene);
   const int pid = WorkerPid(WaitProgress(job.id()));
   ASSERT_GT(pid, 0);
@@ -438,7 +428,7 @@ TEST_F(FaultTest, FullDiskFailsTheJobClearlyAndDamagesNothing) {
 
   // Room for about 25 more pages of 4 KiB: far less than the big series.
   StartServer(1, {"--db-max-pages", std::to_string(pages + 25)});
-  v1::Scene big = LongScene(10e-3);
+  v1::Scene big = LongScene(10e-3, kLong);
   big.mutable_controls()->set_series_rows(20000);
   Job job = SubmitOk(big);
   Job failed = WaitFinal(job.id());
@@ -466,7 +456,7 @@ TEST_F(FaultTest, FullDiskFailsTheJobClearlyAndDamagesNothing) {
 // keeps no watcher behind (laminate_watchers back to 0).
 TEST_F(FaultTest, ClientsDisconnectingMidWatchLeaveNoWatcherBehind) {
   StartServer(1);
-  v1::Scene scene = LongScene(10e-3);
+  v1::Scene scene = LongScene(10e-3, kLong);
   scene.mutable_controls()->set_progress_interval_s(10e-3 / 2000);
   Job job = SubmitOk(scene);
   WaitProgress(job.id());

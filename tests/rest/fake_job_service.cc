@@ -74,7 +74,7 @@ class FakeJobService::Watcher final
 
   void Push(v1::JobEvent event) {
     {
-      absl::MutexLock lock(&mu_);
+      server::MutexLock lock(&mu_);
       if (finish_pending_) return;
       const bool final = event.has_state_change() &&
                          IsFinal(event.state_change().state());
@@ -85,7 +85,7 @@ class FakeJobService::Watcher final
   }
   void EndWith(grpc::Status status) {
     {
-      absl::MutexLock lock(&mu_);
+      server::MutexLock lock(&mu_);
       if (finish_pending_) return;
       finish_pending_ = true;
       finish_status_ = std::move(status);
@@ -94,7 +94,7 @@ class FakeJobService::Watcher final
   }
   void Drop() {
     {
-      absl::MutexLock lock(&mu_);
+      server::MutexLock lock(&mu_);
       queue_.clear();
       finish_pending_ = true;
       finish_status_ = grpc::Status(grpc::StatusCode::UNAVAILABLE, "dropped");
@@ -104,7 +104,7 @@ class FakeJobService::Watcher final
 
   void OnWriteDone(bool ok) override {
     {
-      absl::MutexLock lock(&mu_);
+      server::MutexLock lock(&mu_);
       writing_ = false;
       if (!ok) {
         queue_.clear();
@@ -116,7 +116,7 @@ class FakeJobService::Watcher final
   }
   void OnCancel() override {
     {
-      absl::MutexLock lock(&mu_);
+      server::MutexLock lock(&mu_);
       queue_.clear();
       finish_pending_ = true;
       finish_status_ = grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
@@ -133,7 +133,7 @@ class FakeJobService::Watcher final
     enum { kNone, kWrite, kFinish } action = kNone;
     grpc::Status status;
     {
-      absl::MutexLock lock(&mu_);
+      server::MutexLock lock(&mu_);
       if (finished_ || writing_) return;
       if (!queue_.empty()) {
         current_ = std::move(queue_.front());
@@ -151,7 +151,7 @@ class FakeJobService::Watcher final
   }
 
   FakeJobService* const service_;
-  absl::Mutex mu_;
+  server::Mutex mu_;
   std::deque<v1::JobEvent> queue_ ABSL_GUARDED_BY(mu_);
   bool writing_ ABSL_GUARDED_BY(mu_) = false;
   bool finish_pending_ ABSL_GUARDED_BY(mu_) = false;
@@ -165,7 +165,7 @@ FakeJobService::FakeJobService() = default;
 FakeJobService::~FakeJobService() {
   std::vector<std::thread> runners;
   {
-    absl::MutexLock lock(&mu_);
+    server::MutexLock lock(&mu_);
     shutting_down_ = true;
     runners.swap(runners_);
   }
@@ -173,7 +173,7 @@ FakeJobService::~FakeJobService() {
 }
 
 void FakeJobService::set_auto_run(bool on, int steps) {
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   auto_run_ = on;
   auto_steps_ = steps;
 }
@@ -188,18 +188,18 @@ grpc::ServerUnaryReactor* FakeJobService::Reply(
 void FakeJobService::Remember(grpc::CallbackServerContext* context) {
   const auto& metadata = context->client_metadata();
   auto it = metadata.find("authorization");
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   last_authorization_ =
       it == metadata.end() ? "" : std::string(it->second.data(), it->second.size());
 }
 
 std::string FakeJobService::last_authorization() {
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   return last_authorization_;
 }
 
 int FakeJobService::submit_calls() {
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   return submit_calls_;
 }
 
@@ -223,7 +223,7 @@ void FakeJobService::AddEventLocked(const std::string& id, v1::JobEvent event) {
 }
 
 void FakeJobService::AddEvent(const std::string& id, v1::JobEvent event) {
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   AddEventLocked(id, std::move(event));
 }
 
@@ -244,7 +244,7 @@ void FakeJobService::AddStateChange(const std::string& id, Job::State state) {
 
 void FakeJobService::InjectToWatchers(const std::string& id, v1::JobEvent event,
                                       bool then_finish) {
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   event.set_job_id(id);
   auto range = watcher_jobs_.equal_range(id);
   for (auto w = range.first; w != range.second; ++w) {
@@ -254,22 +254,22 @@ void FakeJobService::InjectToWatchers(const std::string& id, v1::JobEvent event,
 }
 
 void FakeJobService::DropWatchers() {
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   for (Watcher* watcher : watchers_) watcher->Drop();
 }
 
 void FakeJobService::EndWatchers() {
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   for (Watcher* watcher : watchers_) watcher->EndWith(grpc::Status::OK);
 }
 
 int FakeJobService::watcher_count() {
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   return static_cast<int>(watchers_.size());
 }
 
 void FakeJobService::RemoveWatcher(Watcher* watcher) {
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   watchers_.erase(watcher);
   for (auto it = watcher_jobs_.begin(); it != watcher_jobs_.end();) {
     it = it->second == watcher ? watcher_jobs_.erase(it) : std::next(it);
@@ -277,17 +277,17 @@ void FakeJobService::RemoveWatcher(Watcher* watcher) {
 }
 
 void FakeJobService::set_series_failure_after(int chunks) {
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   series_failure_after_ = chunks;
 }
 
 void FakeJobService::SetTimeSeries(const std::string& id, v1::TimeSeries series) {
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   jobs_[id].series = std::move(series);
 }
 
 std::string FakeJobService::CreateJob(Job::State state) {
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   std::string id = absl::StrCat("job-", next_id_++);
   Entry& entry = jobs_[id];
   entry.job.set_id(id);
@@ -312,13 +312,13 @@ void FakeJobService::RunJob(std::string id) {
   int steps = 0;
   std::string name;
   {
-    absl::MutexLock lock(&mu_);
+    server::MutexLock lock(&mu_);
     steps = auto_steps_;
     name = jobs_[id].job.scene().name();
   }
   auto step = [&](auto&& body) {
     absl::SleepFor(absl::Milliseconds(20));
-    absl::MutexLock lock(&mu_);
+    server::MutexLock lock(&mu_);
     if (shutting_down_) return false;
     auto it = jobs_.find(id);
     if (it == jobs_.end() || IsFinal(it->second.job.state())) return false;
@@ -361,7 +361,7 @@ grpc::ServerUnaryReactor* FakeJobService::SubmitJob(
     grpc::CallbackServerContext* context, const v1::SubmitJobRequest* request,
     v1::Job* reply) {
   Remember(context);
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   ++submit_calls_;
   if (!request->has_scene()) {
     return Reply(context, grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
@@ -412,7 +412,7 @@ grpc::ServerUnaryReactor* FakeJobService::GetJob(
   Remember(context);
   grpc::Status forced;
   if (ForcedCode(request->id(), &forced)) return Reply(context, forced);
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   auto it = jobs_.find(request->id());
   if (it == jobs_.end()) {
     return Reply(context, grpc::Status(grpc::StatusCode::NOT_FOUND,
@@ -428,7 +428,7 @@ grpc::ServerUnaryReactor* FakeJobService::ListJobs(
     grpc::CallbackServerContext* context, const v1::ListJobsRequest* request,
     v1::ListJobsResponse* reply) {
   Remember(context);
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   std::vector<const Job*> matching;
   for (const auto& [id, entry] : jobs_) {
     if (request->state() != Job::STATE_UNSPECIFIED &&
@@ -471,7 +471,7 @@ grpc::ServerUnaryReactor* FakeJobService::CancelJob(
   Remember(context);
   grpc::Status forced;
   if (ForcedCode(request->id(), &forced)) return Reply(context, forced);
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   auto it = jobs_.find(request->id());
   if (it == jobs_.end()) {
     return Reply(context, grpc::Status(grpc::StatusCode::NOT_FOUND, "no job"));
@@ -495,7 +495,7 @@ grpc::ServerUnaryReactor* FakeJobService::DeleteJob(
   Remember(context);
   grpc::Status forced;
   if (ForcedCode(request->id(), &forced)) return Reply(context, forced);
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   auto it = jobs_.find(request->id());
   if (it == jobs_.end()) {
     return Reply(context, grpc::Status(grpc::StatusCode::NOT_FOUND, "no job"));
@@ -511,7 +511,7 @@ grpc::ServerUnaryReactor* FakeJobService::DeleteJob(
 grpc::ServerWriteReactor<v1::JobEvent>* FakeJobService::WatchJob(
     grpc::CallbackServerContext* context, const v1::WatchJobRequest* request) {
   auto* watcher = new Watcher(this);
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   auto it = jobs_.find(request->id());
   if (it == jobs_.end()) {
     watcher->EndWith(grpc::Status(grpc::StatusCode::NOT_FOUND, "no job"));
@@ -532,7 +532,7 @@ grpc::ServerUnaryReactor* FakeJobService::GetResult(
   Remember(context);
   grpc::Status forced;
   if (ForcedCode(request->id(), &forced)) return Reply(context, forced);
-  absl::MutexLock lock(&mu_);
+  server::MutexLock lock(&mu_);
   auto it = jobs_.find(request->id());
   if (it == jobs_.end()) {
     return Reply(context, grpc::Status(grpc::StatusCode::NOT_FOUND, "no job"));
@@ -557,7 +557,7 @@ grpc::ServerWriteReactor<v1::TimeSeriesChunk>* FakeJobService::GetTimeSeries(
   grpc::Status status;
   int fail_after = -1;
   {
-    absl::MutexLock lock(&mu_);
+    server::MutexLock lock(&mu_);
     fail_after = series_failure_after_;
     auto it = jobs_.find(request->id());
     if (it == jobs_.end()) {

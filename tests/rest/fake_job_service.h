@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
-#include "absl/synchronization/mutex.h"
+#include "server/common/mutex.h"
 #include "grpcpp/grpcpp.h"
 #include "laminate/v1/jobs.grpc.pb.h"
 
@@ -96,7 +96,7 @@ class FakeJobService final : public v1::JobService::CallbackService {
   void RemoveWatcher(Watcher* watcher);
   void RunJob(std::string id);
 
-  absl::Mutex mu_;
+  server::Mutex mu_;
   std::map<std::string, Entry> jobs_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::string> by_request_id_ ABSL_GUARDED_BY(mu_);
   std::set<Watcher*> watchers_ ABSL_GUARDED_BY(mu_);

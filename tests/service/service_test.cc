@@ -34,23 +34,6 @@ namespace {
 
 using v1::Job;
 
-// The same kind of target, bigger, pushed slowly at a prescribed speed for
-// a long simulated time: runs for seconds (watch, cancel, kill tests). About
-// 6-7 ms of simulated time per second of wall time on one core.
-v1::Scene LongScene(double end_time_s) {
-  v1::Scene s = SmallScene(0.1, end_time_s);
-  s.set_name("service-test long");
-  s.mutable_target()->set_size_x_m(0.06);
-  s.mutable_target()->set_size_y_m(0.06);
-  s.mutable_projectile()->set_prescribed_velocity(true);
-  s.mutable_controls()->set_progress_interval_s(end_time_s / 200);
-  // The tests are about the service, not the physics: a safe step, and no
-  // stop on the energy ledger.
-  s.mutable_controls()->set_time_step_safety(0.5);
-  s.mutable_controls()->set_max_energy_residual(1e30);
-  return s;
-}
-
 bool IsFinal(Job::State s) { return s == Job::SUCCEEDED || s == Job::FAILED || s == Job::CANCELLED; }
 
 // Summary without the fields that differ between two runs of one scene.

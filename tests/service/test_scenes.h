@@ -35,6 +35,23 @@ inline laminate::v1::Scene SmallScene(double velocity_m_s = 100, double end_time
   return s;
 }
 
+// A run of seconds (cancel, kill and restart tests): a 60 x 60 mm target
+// pushed slowly by a prescribed-velocity sphere, ~6 ms of simulated time per
+// second of solver work. The tests are about the service, not the physics: a
+// safe step and no stop on the energy ledger. `name` keeps the scenes of
+// different test programs apart (it is part of the result-cache key).
+inline laminate::v1::Scene LongScene(double end_time_s, const char* name = "service-test long") {
+  laminate::v1::Scene s = SmallScene(0.1, end_time_s);
+  s.set_name(name);
+  s.mutable_target()->set_size_x_m(0.06);
+  s.mutable_target()->set_size_y_m(0.06);
+  s.mutable_projectile()->set_prescribed_velocity(true);
+  s.mutable_controls()->set_progress_interval_s(end_time_s / 200);
+  s.mutable_controls()->set_time_step_safety(0.5);
+  s.mutable_controls()->set_max_energy_residual(1e30);
+  return s;
+}
+
 }  // namespace laminate::testing
 
 #endif  // LAMINATE_TESTS_SERVICE_TEST_SCENES_H_

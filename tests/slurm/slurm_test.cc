@@ -104,19 +104,8 @@ int LiveSlurmJobs(const std::string& name) {
   return n;
 }
 
-// A run of a few seconds (cancel and kill tests): the service tests' long
-// scene, a bigger target pushed slowly; ~6 ms of simulated time per second.
-v1::Scene LongScene(double end_time_s) {
-  v1::Scene s = SmallScene(0.1, end_time_s);
-  s.set_name("slurm-test long");
-  s.mutable_target()->set_size_x_m(0.06);
-  s.mutable_target()->set_size_y_m(0.06);
-  s.mutable_projectile()->set_prescribed_velocity(true);
-  s.mutable_controls()->set_progress_interval_s(end_time_s / 200);
-  s.mutable_controls()->set_time_step_safety(0.5);
-  s.mutable_controls()->set_max_energy_residual(1e30);
-  return s;
-}
+// The long scene of tests/service/test_scenes.h under this program's name.
+constexpr const char* kLong = "slurm-test long";
 
 int64_t NodeSteps(const v1::Scene& scene) {
   auto s = convert::SceneFromProto(scene);
@@ -380,7 +369,7 @@ TEST_F(SlurmTest, EightJobsThroughSlurmMatchLocalRunsBitForBit) {
 TEST_F(SlurmTest, CancelOfRunningSlurmJobRunsScancel) {
   Server* s = StartServer("cancel", 0, true);
   ASSERT_NE(s, nullptr);
-  Job job = WaitRunning(s, Submit(s, LongScene(0.5)).id());
+  Job job = WaitRunning(s, Submit(s, LongScene(0.5, kLong)).id());
   const std::string ref = job.executor_job_id();
   ASSERT_FALSE(ref.empty());
   EXPECT_EQ(SlurmState(ref), "RUNNING");
@@ -403,7 +392,7 @@ TEST_F(SlurmTest, WorkerScancelledMidRunIsRetriedAndSucceeds) {
   Server* s = StartServer("retry", 0, true, {"--max-attempts", "3"});
   ASSERT_NE(s, nullptr);
   // ~3 s of solver work on a loaded core: scancel lands well before the end.
-  Job job = WaitRunning(s, Submit(s, LongScene(0.02)).id());
+  Job job = WaitRunning(s, Submit(s, LongScene(0.02, kLong)).id());
   const std::string first = job.executor_job_id();
   ASSERT_FALSE(first.empty());
   Sh("scancel " + first);
@@ -435,7 +424,7 @@ TEST_F(SlurmTest, PreemptedSlurmJobIsRetriedAndSucceeds) {
   }
   Server* s = StartServer("preempt", 0, true, {"--max-attempts", "3", "--slurm-partition", "debug"});
   ASSERT_NE(s, nullptr);
-  Job job = WaitRunning(s, Submit(s, LongScene(0.02)).id());
+  Job job = WaitRunning(s, Submit(s, LongScene(0.02, kLong)).id());
   const std::string first = job.executor_job_id();
   Sh(absl::StrCat("cd /tmp && sbatch -Q -p urgent -c ", n, " -J ", name_,
                   "-urgent -o /dev/null --wrap 'sleep 2'"));
@@ -457,7 +446,7 @@ TEST_F(SlurmTest, PreemptedSlurmJobIsRetriedAndSucceeds) {
 TEST_F(SlurmTest, LastAttemptKilledFailsWithSlurmsReason) {
   Server* s = StartServer("last", 0, true, {"--max-attempts", "1"});
   ASSERT_NE(s, nullptr);
-  Job job = WaitRunning(s, Submit(s, LongScene(0.5)).id());
+  Job job = WaitRunning(s, Submit(s, LongScene(0.5, kLong)).id());
   Sh("scancel " + job.executor_job_id());
   Job done = WaitFinal(s, job.id());
   EXPECT_EQ(done.state(), Job::FAILED);
@@ -474,7 +463,7 @@ TEST_F(SlurmTest, LastAttemptKilledFailsWithSlurmsReason) {
 TEST_F(SlurmTest, SlowTimedOutSlurmJobFailsWithTimeout) {
   Server* s = StartServer("timeout", 0, true, {"--max-attempts", "1", "--slurm-time", "1"});
   ASSERT_NE(s, nullptr);
-  Job job = WaitRunning(s, Submit(s, LongScene(2.0)).id());
+  Job job = WaitRunning(s, Submit(s, LongScene(2.0, kLong)).id());
   Job done = WaitFor(s, job.id(), [](const Job& j) { return IsFinal(j.state()); }, "final",
                      absl::Seconds(150));
   EXPECT_EQ(done.state(), Job::FAILED) << done.ShortDebugString();
@@ -502,7 +491,7 @@ TEST_F(SlurmTest, SlurmJobThatNeverLeasesCountsAttemptsThenFails) {
 // (held) does not keep small jobs from running on the local worker, and its
 // cancel scancels it while pending.
 TEST_F(SlurmTest, HeldSlurmJobDoesNotBlockLocalJobs) {
-  const v1::Scene big = LongScene(0.05), small = SmallScene(100, 20e-6);
+  const v1::Scene big = LongScene(0.05, kLong), small = SmallScene(100, 20e-6);
   const int64_t threshold = (NodeSteps(big) + NodeSteps(small)) / 2;
   ASSERT_GT(NodeSteps(big), threshold);
   Server* s = StartServer("held", 1, true,

@@ -74,19 +74,19 @@ for stage in "${stages[@]}"; do
       # see their synchronisation and reports every buffer they pass between
       # threads. So: no interceptor reports from those libraries, a report
       # does not change a process's exit code (exitcode=0), and the stage
-      # fails on the reports whose access is in laminate's own code
+      # fails on any report whose access is in laminate's own code
       # (tsan_own_reports.sh); all reports stay in $logs.
       TSAN_OPTIONS="log_path=$logs/tsan:exitcode=0:ignore_noninstrumented_modules=1:second_deadlock_stack=1:suppressions=$root/scripts/ci/tsan.supp" \
         ctest --test-dir $dir --output-on-failure -j "$jobs" -L 'service|client' -E "$tsan_timing"
       echo "sanitizers: $(cat "$logs"/* 2> /dev/null | grep -c '^WARNING: ThreadSanitizer') TSan reports in all, in $logs"
-      if compgen -G "$logs/*" > /dev/null; then
-        # Advisory for now: on the merged tree the reports with an access in
-        # our code sit under absl::Mutex (RestGateway, StreamPump, the fake
-        # service), whose lock TSan cannot see in Debian's uninstrumented
-        # Abseil, so they cannot yet be told from real races (README, Known
-        # limits). The stage still fails on any failing test.
-        bash scripts/ci/tsan_own_reports.sh "$logs"/* > "$logs/../tsan-own-reports.txt" 2>&1 ||
-          echo "sanitizers: TSan: $(grep -c '^SUMMARY' "$logs/../tsan-own-reports.txt") reports touch our code (advisory; see $dir/tsan-own-reports.txt)"
+      # Our own locks are std::mutex (server/common/mutex.h wraps it with
+      # absl::Mutex's interface), which TSan sees; so a report with an
+      # access in our code is a race to fix, and fails the stage.
+      if compgen -G "$logs/*" > /dev/null &&
+         ! bash scripts/ci/tsan_own_reports.sh "$logs"/* > "$logs/../tsan-own-reports.txt" 2>&1; then
+        echo "sanitizers: TSan: $(grep -c '^SUMMARY' "$logs/../tsan-own-reports.txt") reports touch laminate's code:"
+        head -n 120 "$logs/../tsan-own-reports.txt"
+        exit 1
       fi
       ;;
     *) echo "sanitizers: unknown stage $stage (address|thread)"; exit 2 ;;

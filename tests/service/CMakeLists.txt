@@ -11,4 +11,10 @@ target_compile_definitions(service_tests PRIVATE
   LAMINATE_SERVER_PATH="$<TARGET_FILE:laminate-server>"
   LAMINATE_WORKER_PATH="$<TARGET_FILE:laminate-worker>")
 add_dependencies(service_tests laminate-server laminate-worker)
-gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 240 LABELS service)
+# Under ThreadSanitizer the tests' own deadlines stretch 4x (test_deadline.h);
+# ctest's bound on one test follows.
+set(service_test_timeout 240)
+if(LAMINATE_SANITIZE STREQUAL "thread")
+  set(service_test_timeout 900)
+endif()
+gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT ${service_test_timeout} LABELS service)

@@ -27,6 +27,7 @@
 #include "laminate/v1/jobs.grpc.pb.h"
 #include "laminate/v1/worker.grpc.pb.h"
 #include "tests/service/server_process.h"
+#include "tests/service/test_deadline.h"
 #include "tests/service/test_scenes.h"
 
 namespace laminate::testing {
@@ -76,7 +77,7 @@ class ServiceTest : public ::testing::Test {
 
   grpc::Status Submit(const v1::SubmitJobRequest& req, Job* job) {
     grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    ctx.set_deadline(DeadlineFromNow(30));
     return jobs_->SubmitJob(&ctx, req, job);
   }
 
@@ -107,7 +108,7 @@ class ServiceTest : public ::testing::Test {
 
   // Polls until the job is final.
   Job WaitFinal(const std::string& id, absl::Duration timeout = absl::Seconds(60)) {
-    absl::Time deadline = absl::Now() + timeout;
+    absl::Time deadline = absl::Now() + Deadline(timeout);
     Job job;
     while (absl::Now() < deadline) {
       job = GetJob(id);
@@ -125,7 +126,7 @@ class ServiceTest : public ::testing::Test {
     req.set_id(id);
     req.set_after_sequence(after);
     grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(90));
+    ctx.set_deadline(DeadlineFromNow(90));
     auto reader = jobs_->WatchJob(&ctx, req);
     std::vector<v1::JobEvent> events;
     v1::JobEvent e;
@@ -152,7 +153,7 @@ class ServiceTest : public ::testing::Test {
     for (auto& c : columns) req.add_columns(c);
     req.set_chunk_rows(chunk_rows);
     grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    ctx.set_deadline(DeadlineFromNow(30));
     auto reader = jobs_->GetTimeSeries(&ctx, req);
     Series out;
     v1::TimeSeriesChunk chunk;
@@ -184,7 +185,7 @@ class ServiceTest : public ::testing::Test {
     v1::WatchJobRequest req;
     req.set_id(id);
     grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    ctx.set_deadline(DeadlineFromNow(60));
     auto reader = jobs_->WatchJob(&ctx, req);
     v1::JobEvent e;
     while (reader->Read(&e)) {
@@ -484,7 +485,7 @@ TEST_F(ServiceTest, EightClientsFiftyJobsEachNoneLostOrDuplicated) {
         req.set_request_id(absl::StrCat("c", c, "-j", j));
         Job job;
         grpc::ClientContext ctx;
-        ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+        ctx.set_deadline(DeadlineFromNow(30));
         grpc::Status s = stub->SubmitJob(&ctx, req, &job);
         if (!s.ok()) {
           ++failures;
@@ -501,7 +502,7 @@ TEST_F(ServiceTest, EightClientsFiftyJobsEachNoneLostOrDuplicated) {
   ASSERT_EQ(unique.size(), static_cast<size_t>(kClients * kJobs));
 
   // All end SUCCEEDED; ListJobs pages through exactly these.
-  absl::Time deadline = absl::Now() + absl::Seconds(120);
+  absl::Time deadline = absl::Now() + Deadline(absl::Seconds(120));
   std::set<std::string> listed;
   int succeeded = 0;
   while (absl::Now() < deadline) {

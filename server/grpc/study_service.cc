@@ -1,5 +1,6 @@
 #include "server/grpc/study_service.h"
 
+#include <algorithm>
 #include <condition_variable>
 #include <mutex>
 #include <set>
@@ -17,9 +18,9 @@ namespace {
 class StudyWatchReactor final : public grpc::ServerWriteReactor<v1::StudyEvent> {
  public:
   StudyWatchReactor(StudyManager* manager, const Authenticator* auth, std::string authorization,
-                    std::string id)
+                    std::string id, int64_t after_sequence)
       : manager_(manager), auth_(auth), authorization_(std::move(authorization)),
-        id_(std::move(id)) {
+        id_(std::move(id)), sequence_(after_sequence) {
     thread_ = std::thread([this] { Run(); });
   }
   void OnWriteDone(bool ok) override {
@@ -162,7 +163,10 @@ grpc::ServerUnaryReactor* StudyServiceImpl::CancelStudy(grpc::CallbackServerCont
 
 grpc::ServerWriteReactor<v1::StudyEvent>* StudyServiceImpl::WatchStudy(
     grpc::CallbackServerContext* ctx, const v1::WatchStudyRequest* request) {
-  return new StudyWatchReactor(manager_, auth_, AuthorizationOf(ctx), request->id());
+  // A negative after_sequence (only a hand-made gRPC request; REST refuses
+  // it) numbers from 1 as if absent.
+  return new StudyWatchReactor(manager_, auth_, AuthorizationOf(ctx), request->id(),
+                               std::max<int64_t>(0, request->after_sequence()));
 }
 
 }  // namespace laminate::server

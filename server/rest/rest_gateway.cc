@@ -125,11 +125,22 @@ absl::string_view EventKind(const JobEvent& event) {
   }
 }
 
-// One SSE frame. An overflow frame carries no id, so a reconnecting client's
-// Last-Event-ID stays the last event it really received.
-std::string SseFrame(const JobEvent& event) {
+// A study event reports a finished member or the study's state (the first
+// event of every call is a snapshot of the state).
+absl::string_view EventKind(const v1::StudyEvent& event) {
+  return event.has_member() ? "member" : "state";
+}
+
+// An overflow frame carries no id, so a reconnecting client's Last-Event-ID
+// stays the last event it really received.
+bool CarriesId(const JobEvent& event) { return event.kind_case() != JobEvent::kOverflow; }
+bool CarriesId(const v1::StudyEvent&) { return true; }
+
+// One SSE frame, the same for job and study events.
+template <typename Event>
+std::string SseFrame(const Event& event) {
   std::string frame;
-  if (event.kind_case() != JobEvent::kOverflow) {
+  if (CarriesId(event)) {
     absl::StrAppend(&frame, "id: ", event.sequence(), "\n");
   }
   absl::StrAppend(&frame, "event: ", EventKind(event), "\n", "data: ",
@@ -230,6 +241,18 @@ class RestGateway::Impl {
   void Unary(const httplib::Request& http, httplib::Response& res, Call call);
   void HandleWatch(const httplib::Request& http, httplib::Response& res,
                    const v1::WatchJobRequest& request);
+  void HandleStudyWatch(const httplib::Request& http, httplib::Response& res,
+                        const v1::WatchStudyRequest& request);
+  // The unary `call` only to see that the watched job or study exists (and
+  // is the caller's): false, with the error in `res`, when it does not, so
+  // that an unknown id is a plain 404 rather than a stream that ends at once.
+  template <typename Reply, typename Call>
+  bool Exists(const httplib::Request& http, httplib::Response& res, Call call);
+  // A server stream of events as Server-Sent Events (job and study events
+  // alike): `bind(context, request, reactor)` starts the async call.
+  template <typename Event, typename Request, typename Bind>
+  void ServeEvents(const httplib::Request& http, httplib::Response& res,
+                   std::shared_ptr<const Request> request, Bind bind);
   void HandleTimeSeries(const httplib::Request& http, httplib::Response& res,
                         const v1::GetTimeSeriesRequest& request,
                         SeriesFormat format);
@@ -427,7 +450,8 @@ void RestGateway::Impl::HandleStudy(const httplib::Request& http, httplib::Respo
   const size_t question = http.target.find('?');
   absl::string_view query =
       question == std::string::npos ? absl::string_view() : absl::string_view(http.target).substr(question + 1);
-  absl::StatusOr<StudyRestRequest> parsed = ParseStudyRequest(http.method, http.path, query, http.body);
+  absl::StatusOr<StudyRestRequest> parsed = ParseStudyRequest(
+      http.method, http.path, query, http.body, http.get_header_value("Last-Event-ID"));
   if (!parsed.ok()) return SendError(res, parsed.status());
   if (!parsed->allow.empty()) {
     res.set_header("Allow", parsed->allow);
@@ -449,6 +473,7 @@ void RestGateway::Impl::HandleStudy(const httplib::Request& http, httplib::Respo
   if (auto* m = std::get_if<v1::CancelStudyRequest>(&parsed->message)) {
     return Unary<v1::StudyJob>(http, res, [&](auto* c, auto* r) { return study_stub_->CancelStudy(c, *m, r); });
   }
+  if (auto* m = std::get_if<v1::WatchStudyRequest>(&parsed->message)) return HandleStudyWatch(http, res, *m);
   SendError(res, absl::InternalError("study route without a request"));
 }
 
@@ -608,54 +633,82 @@ bool RestGateway::Impl::RefuseStream(httplib::Response& res) {
   return true;
 }
 
+template <typename Reply, typename Call>
+bool RestGateway::Impl::Exists(const httplib::Request& http, httplib::Response& res, Call call) {
+  grpc::ClientContext context;
+  if (absl::Status s = Prepare(http, &context, /*unary=*/true); !s.ok()) {
+    SendError(res, s);
+    return false;
+  }
+  CallRegistration registration(this, &context);
+  Reply reply;
+  grpc::Status status = call(&context, &reply);
+  if (!status.ok()) SendError(res, FromGrpc(status));
+  return status.ok();
+}
+
 void RestGateway::Impl::HandleWatch(const httplib::Request& http,
                                     httplib::Response& res,
                                     const v1::WatchJobRequest& request) {
   if (RefuseStream(res)) return;
-  // Unknown job: a plain 404, not an event stream that ends at once.
-  {
-    v1::GetJobRequest get;
-    get.set_id(request.id());
-    get.set_omit_scene(true);
-    grpc::ClientContext context;
-    if (absl::Status s = Prepare(http, &context, /*unary=*/true); !s.ok()) {
-      return SendError(res, s);
-    }
-    CallRegistration registration(this, &context);
-    v1::Job job;
-    grpc::Status status = stub_->GetJob(&context, get, &job);
-    if (!status.ok()) return SendError(res, FromGrpc(status));
+  v1::GetJobRequest get;
+  get.set_id(request.id());
+  get.set_omit_scene(true);
+  if (!Exists<v1::Job>(http, res, [&](auto* c, auto* r) { return stub_->GetJob(c, get, r); })) return;
+  ServeEvents<JobEvent>(http, res, std::make_shared<const v1::WatchJobRequest>(request),
+                        [this](auto* context, auto* request, auto* reactor) {
+                          stub_->async()->WatchJob(context, request, reactor);
+                        });
+}
+
+void RestGateway::Impl::HandleStudyWatch(const httplib::Request& http, httplib::Response& res,
+                                         const v1::WatchStudyRequest& request) {
+  if (RefuseStream(res)) return;
+  v1::GetStudyRequest get;
+  get.set_id(request.id());
+  get.set_omit_scene(true);
+  if (!Exists<v1::StudyJob>(http, res, [&](auto* c, auto* r) { return study_stub_->GetStudy(c, get, r); })) {
+    return;
   }
-  auto stream = std::make_shared<Stream<JobEvent>>(this, kEventQueue);
+  ServeEvents<v1::StudyEvent>(http, res, std::make_shared<const v1::WatchStudyRequest>(request),
+                              [this](auto* context, auto* request, auto* reactor) {
+                                study_stub_->async()->WatchStudy(context, request, reactor);
+                              });
+}
+
+template <typename Event, typename Request, typename Bind>
+void RestGateway::Impl::ServeEvents(const httplib::Request& http, httplib::Response& res,
+                                    std::shared_ptr<const Request> request, Bind bind) {
+  auto stream = std::make_shared<Stream<Event>>(this, kEventQueue);
   if (absl::Status s = Prepare(http, stream->pump().context(), false);
       !s.ok()) {
     return SendError(res, s);
   }
-  auto owned_request = std::make_shared<v1::WatchJobRequest>(request);
+  // The request outlives the call: the content provider holds it.
   stream->pump().Start([&](grpc::ClientContext* context, auto* reactor) {
-    stub_->async()->WatchJob(context, owned_request.get(), reactor);
+    bind(context, request.get(), reactor);
   });
   res.status = 200;
   res.set_header("Cache-Control", "no-cache");
   res.set_header("X-Accel-Buffering", "no");
   res.set_chunked_content_provider(
       "text/event-stream",
-      [stream, owned_request](size_t, httplib::DataSink& sink) {
-        JobEvent event;
+      [stream, request](size_t, httplib::DataSink& sink) {
+        Event event;
         switch (stream->pump().WaitNext(kStreamPoll, &event)) {
-          case StreamPump<JobEvent>::Next::kItem: {
+          case StreamPump<Event>::Next::kItem: {
             std::string frame = SseFrame(event);
             stream->last_write = absl::Now();
             return sink.write(frame.data(), frame.size());
           }
-          case StreamPump<JobEvent>::Next::kTimeout: {
+          case StreamPump<Event>::Next::kTimeout: {
             if (absl::Now() - stream->last_write < kSseKeepAlive) return true;
             stream->last_write = absl::Now();
             // A comment line: ignored by clients, finds dead connections.
             static constexpr absl::string_view kKeepAlive = ": keep-alive\n\n";
             return sink.write(kKeepAlive.data(), kKeepAlive.size());
           }
-          case StreamPump<JobEvent>::Next::kDone: {
+          case StreamPump<Event>::Next::kDone: {
             grpc::Status status = stream->pump().status();
             if (!status.ok()) {
               absl::Status error = FromGrpc(status);

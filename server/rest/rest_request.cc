@@ -385,14 +385,8 @@ absl::StatusOr<SeriesFormat> ParseSeriesFormat(absl::string_view accept,
   return SeriesFormat::kJson;
 }
 
-absl::StatusOr<laminate::v1::WatchJobRequest> ParseWatchQuery(
-    absl::string_view id, const QueryParams& query,
-    absl::string_view last_event_id) {
-  if (absl::Status s = CheckKnownParams(query, {"after_sequence"}); !s.ok()) {
-    return s;
-  }
-  laminate::v1::WatchJobRequest request;
-  request.set_id(std::string(id));
+absl::StatusOr<int64_t> ParseAfterSequence(const QueryParams& query,
+                                           absl::string_view last_event_id) {
   absl::string_view key = "after_sequence";
   absl::string_view text;
   last_event_id = absl::StripAsciiWhitespace(last_event_id);
@@ -403,7 +397,7 @@ absl::StatusOr<laminate::v1::WatchJobRequest> ParseWatchQuery(
     absl::StatusOr<const std::string*> after =
         SingleParam(query, "after_sequence");
     if (!after.ok()) return after.status();
-    if (*after == nullptr) return request;
+    if (*after == nullptr) return 0;
     text = **after;
   }
   absl::StatusOr<int64_t> n = ParseInteger<int64_t>(key, text);
@@ -411,7 +405,20 @@ absl::StatusOr<laminate::v1::WatchJobRequest> ParseWatchQuery(
   if (*n < 0) {
     return absl::InvalidArgumentError(absl::StrCat(key, ": must be >= 0"));
   }
-  request.set_after_sequence(*n);
+  return *n;
+}
+
+absl::StatusOr<laminate::v1::WatchJobRequest> ParseWatchQuery(
+    absl::string_view id, const QueryParams& query,
+    absl::string_view last_event_id) {
+  if (absl::Status s = CheckKnownParams(query, {"after_sequence"}); !s.ok()) {
+    return s;
+  }
+  absl::StatusOr<int64_t> after = ParseAfterSequence(query, last_event_id);
+  if (!after.ok()) return after.status();
+  laminate::v1::WatchJobRequest request;
+  request.set_id(std::string(id));
+  request.set_after_sequence(*after);
   return request;
 }
 

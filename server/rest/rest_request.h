@@ -4,6 +4,7 @@
 #ifndef LAMINATE_SERVER_REST_REST_REQUEST_H_
 #define LAMINATE_SERVER_REST_REST_REQUEST_H_
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <variant>
@@ -104,8 +105,13 @@ absl::StatusOr<laminate::v1::GetTimeSeriesRequest> ParseTimeSeriesQuery(
 absl::StatusOr<SeriesFormat> ParseSeriesFormat(absl::string_view accept,
                                                const QueryParams& query);
 
-// GET /v1/jobs/{id}/events?after_sequence=N, or the Last-Event-ID header
-// (which wins: a reconnecting EventSource sends it with the original URL).
+// The resume point of an event stream: the Last-Event-ID header (which wins:
+// a reconnecting EventSource sends it with the original URL) or
+// ?after_sequence=N; 0 when neither is given. Shared by job and study events.
+absl::StatusOr<int64_t> ParseAfterSequence(const QueryParams& query,
+                                           absl::string_view last_event_id);
+
+// GET /v1/jobs/{id}/events?after_sequence=N, or the Last-Event-ID header.
 absl::StatusOr<laminate::v1::WatchJobRequest> ParseWatchQuery(
     absl::string_view id, const QueryParams& query,
     absl::string_view last_event_id);

@@ -31,7 +31,8 @@ bool IsStudyPath(absl::string_view path) {
 }
 
 absl::StatusOr<StudyRestRequest> ParseStudyRequest(absl::string_view method, absl::string_view path,
-                                                   absl::string_view query_string, absl::string_view body) {
+                                                   absl::string_view query_string, absl::string_view body,
+                                                   absl::string_view last_event_id) {
   absl::StatusOr<QueryParams> query = ParseQueryString(query_string);
   if (!query.ok()) return query.status();
   StudyRestRequest out;
@@ -80,6 +81,23 @@ absl::StatusOr<StudyRestRequest> ParseStudyRequest(absl::string_view method, abs
     }
     v1::CancelStudyRequest request;
     request.set_id(std::string(rest));
+    out.message = std::move(request);
+    return out;
+  }
+  if (absl::ConsumeSuffix(&rest, "/events")) {
+    if (absl::Status s = ValidateJobId(rest); !s.ok()) {
+      return absl::NotFoundError(absl::StrCat("no route ", path));
+    }
+    if (method != "GET") {
+      out.allow = "GET";
+      return out;
+    }
+    if (absl::Status s = OnlyKnown(*query, {"after_sequence"}); !s.ok()) return s;
+    absl::StatusOr<int64_t> after = ParseAfterSequence(*query, last_event_id);
+    if (!after.ok()) return after.status();
+    v1::WatchStudyRequest request;
+    request.set_id(std::string(rest));
+    request.set_after_sequence(*after);
     out.message = std::move(request);
     return out;
   }

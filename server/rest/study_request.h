@@ -3,7 +3,8 @@
 //   GET  /v1/studies?page_size=&page_token=
 //   GET  /v1/studies/{id}?omit_scene=true|false   (default true)
 //   POST /v1/studies/{id}:cancel
-// (Progress is streamed by gRPC WatchStudy; REST clients poll GET.)
+//   GET  /v1/studies/{id}/events?after_sequence=N  (or Last-Event-ID): the
+//        WatchStudy stream as Server-Sent Events, like /v1/jobs/{id}/events
 #ifndef LAMINATE_SERVER_REST_STUDY_REQUEST_H_
 #define LAMINATE_SERVER_REST_STUDY_REQUEST_H_
 
@@ -18,7 +19,7 @@ namespace laminate::server {
 
 struct StudyRestRequest {
   std::variant<std::monostate, v1::SubmitStudyRequest, v1::ListStudiesRequest, v1::GetStudyRequest,
-               v1::CancelStudyRequest>
+               v1::CancelStudyRequest, v1::WatchStudyRequest>
       message;
   std::string allow;  // set (with `message` empty) for a method not allowed
 };
@@ -26,8 +27,10 @@ struct StudyRestRequest {
 bool IsStudyPath(absl::string_view path);
 
 // NOT_FOUND for an unknown path, INVALID_ARGUMENT naming the bad parameter.
+// `last_event_id` is the Last-Event-ID header ("" if absent; events only).
 absl::StatusOr<StudyRestRequest> ParseStudyRequest(absl::string_view method, absl::string_view path,
-                                                   absl::string_view query_string, absl::string_view body);
+                                                   absl::string_view query_string, absl::string_view body,
+                                                   absl::string_view last_event_id = "");
 
 }  // namespace laminate::server
 

@@ -733,6 +733,48 @@ TEST_F(SecurityTest, CachedResultsAcrossUsersNeverNameTheSourceJob) {
 
 // A job that waits for another user's identical in-flight job is never
 // told that job's id or what its owner did with it.
+// A study's REST routes, its event stream (GET /v1/studies/{id}/events)
+// included, answer bob exactly as for an unknown id; alice follows hers.
+TEST_F(SecurityTest, AnotherUsersStudyAndItsEventsReadAsUnknown) {
+  const std::string alice = CreateToken("alice");
+  const std::string bob = CreateToken("bob");
+  StartServer({});
+  const std::string job_body = SceneJson(640);
+  const std::string scene = job_body.substr(9, job_body.size() - 10);  // {"scene": X} -> X
+  httplib::Client http("127.0.0.1", server_->http_port());
+  http.set_read_timeout(30, 0);
+  auto submitted = http.Post(
+      "/v1/studies", Bearer(alice),
+      R"({"study": {"name": "private", "scene": )" + scene + R"(, "velocity_sweep": {"velocities_m_s": [640, 660]}}})",
+      "application/json");
+  ASSERT_TRUE(submitted);
+  ASSERT_EQ(submitted->status, 200) << submitted->body;
+  const size_t at = submitted->body.find("\"id\":\"");
+  ASSERT_NE(at, std::string::npos) << submitted->body;
+  const std::string id = submitted->body.substr(at + 6, submitted->body.find('"', at + 6) - at - 6);
+  const std::string unknown = "s-0000000000000000";
+  for (const std::string& suffix : {std::string(), std::string("/events")}) {
+    auto on_a = http.Get("/v1/studies/" + id + suffix, Bearer(bob));
+    auto on_unknown = http.Get("/v1/studies/" + unknown + suffix, Bearer(bob));
+    ASSERT_TRUE(on_a && on_unknown) << suffix;
+    EXPECT_EQ(on_a->status, 404) << suffix << " " << on_a->body;
+    EXPECT_EQ(on_unknown->status, 404) << suffix << " " << on_unknown->body;
+    EXPECT_EQ(absl::StrReplaceAll(on_a->body, {{id, "ID"}}),
+              absl::StrReplaceAll(on_unknown->body, {{unknown, "ID"}}))
+        << suffix;
+  }
+  // The control: alice's own stream (cancelled first, so that it ends).
+  auto cancelled = http.Post("/v1/studies/" + id + ":cancel", Bearer(alice), "{}", "application/json");
+  ASSERT_TRUE(cancelled);
+  ASSERT_EQ(cancelled->status, 200) << cancelled->body;
+  auto events = http.Get("/v1/studies/" + id + "/events", Bearer(alice));
+  ASSERT_TRUE(events);
+  EXPECT_EQ(events->status, 200) << events->body;
+  EXPECT_TRUE(absl::StartsWith(events->get_header_value("Content-Type"), "text/event-stream"));
+  EXPECT_TRUE(absl::StrContains(events->body, "id: 1\nevent: state\n")) << events->body;
+  EXPECT_TRUE(absl::StrContains(events->body, "\"state\":\"CANCELLED\"")) << events->body;
+}
+
 TEST_F(SecurityTest, FollowingAnotherUsersJobNamesNeitherTheJobNorItsFate) {
   const std::string alice = CreateToken("alice");
   const std::string bob = CreateToken("bob");

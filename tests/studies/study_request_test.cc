@@ -41,5 +41,34 @@ TEST(StudyRequestTest, ErrorsNameTheProblem) {
             absl::StatusCode::kInvalidArgument);
 }
 
+// GET /v1/studies/{id}/events: the resume point as for job events, the
+// Last-Event-ID header winning over ?after_sequence.
+TEST(StudyRequestTest, EventsRouteAndResumePoint) {
+  auto plain = ParseStudyRequest("GET", "/v1/studies/s-7/events", "", "");
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  EXPECT_EQ(std::get<v1::WatchStudyRequest>(plain->message).id(), "s-7");
+  EXPECT_EQ(std::get<v1::WatchStudyRequest>(plain->message).after_sequence(), 0);
+  auto query = ParseStudyRequest("GET", "/v1/studies/s-7/events", "after_sequence=4", "");
+  ASSERT_TRUE(query.ok()) << query.status();
+  EXPECT_EQ(std::get<v1::WatchStudyRequest>(query->message).after_sequence(), 4);
+  auto header = ParseStudyRequest("GET", "/v1/studies/s-7/events", "after_sequence=4", "", " 9 ");
+  ASSERT_TRUE(header.ok()) << header.status();
+  EXPECT_EQ(std::get<v1::WatchStudyRequest>(header->message).after_sequence(), 9);
+
+  auto negative = ParseStudyRequest("GET", "/v1/studies/s-7/events", "", "", "-1");
+  EXPECT_EQ(negative.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(negative.status().message().find("Last-Event-ID"), std::string::npos) << negative.status();
+  auto junk = ParseStudyRequest("GET", "/v1/studies/s-7/events", "after_sequence=x", "");
+  EXPECT_EQ(junk.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(junk.status().message().find("after_sequence"), std::string::npos) << junk.status();
+  EXPECT_EQ(ParseStudyRequest("GET", "/v1/studies/s-7/events", "bogus=1", "").status().code(),
+            absl::StatusCode::kInvalidArgument);
+  auto post = ParseStudyRequest("POST", "/v1/studies/s-7/events", "", "");
+  ASSERT_TRUE(post.ok());
+  EXPECT_EQ(post->allow, "GET");
+  EXPECT_EQ(ParseStudyRequest("GET", "/v1/studies/bad id/events", "", "").status().code(),
+            absl::StatusCode::kNotFound);
+}
+
 }  // namespace
 }  // namespace laminate::server

@@ -35,6 +35,11 @@ if(TARGET laminate_server_store)
   target_include_directories(fair_queue_bench PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(fair_queue_bench PRIVATE laminate_server_store)
 endif()
+# Error and cost of the two Zener updates at a material point, against closed
+# forms; prints the exact values of examples/studies/zener_yarn_*.json.
+add_executable(zener_convergence zener_convergence.cc)
+target_include_directories(zener_convergence PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(zener_convergence PRIVATE laminate_solver)
 add_executable(scaling_bench scaling_bench.cc)
 target_link_libraries(scaling_bench PRIVATE laminate_convert laminate_solver)
 

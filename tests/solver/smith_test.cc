@@ -21,26 +21,15 @@
 
 #include "gtest/gtest.h"
 #include "tests/solver/scenes.h"
+#include "tests/solver/smith_closed_form.h"
 
 namespace laminate::solver {
 namespace {
 
 using testing::RunScene;
 using testing::SingleYarnScene;
-
-double SmithVelocity(double eps) {
-  return std::sqrt(2.0 * eps * std::sqrt(eps * (1.0 + eps)) - eps * eps);  // / c
-}
-
-// eps for V / c, by bisection (V/c increases with eps on [0, 1]).
-double SmithStrain(double v_over_c) {
-  double lo = 0.0, hi = 1.0;
-  for (int k = 0; k < 200; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (SmithVelocity(mid) < v_over_c ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
+using testing::SmithStrain;
+using testing::SmithVelocity;
 
 struct LineFit {
   double slope = 0, intercept = 0;

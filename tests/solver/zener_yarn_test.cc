@@ -17,12 +17,14 @@
 //     does not (README "Accuracy and cost": the Smith step study is
 //     non-monotone below the element error), so that is not asserted.
 //   - the update's own error is the distance to the elastic yarn of the
-//     limit's modulus run at the same step: O(tau c / L) in the relaxed limit
-//     (both updates then add the viscous stress K1 beta tau d(eps)/dt of
-//     eq. (9) to first order in tau), O(t / tau) in the instantaneous one;
-//     checked to be far below the discretisation error and, by changing tau
-//     tenfold, to scale as the theory says.
-// Cost: 18 runs of 603-2403 nodes x 300-2400 steps, about a second.
+//     limit's modulus run at the same step: first order in tau in the
+//     relaxed limit (both updates then add the viscous stress
+//     K1 beta tau d(eps)/dt of eq. (9), beta = K1/(K1+K2)), first order in
+//     t/tau in the instantaneous one (the dashpot creeps); checked to be a
+//     negligible part of the discretisation error and, by changing tau
+//     tenfold, to scale as the theory says. (Measured: 2e-9 and 6e-7 of the
+//     answer; both updates agree to 9 digits in both limits.)
+// Cost: 18 runs of 603-2403 nodes x 300-2400 steps, 0.4 s.
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -76,7 +78,7 @@ struct Level {
   double l, dt, zener, elastic;
 };
 
-std::vector<Level> Run(double tau, ZenerUpdate update, double limit_modulus) {
+std::vector<Level> RunLevels(double tau, ZenerUpdate update, double limit_modulus) {
   std::vector<Level> out;
   for (double l : {1e-3, 0.5e-3, 0.25e-3}) {
     const RunResult z = RunScene(ZenerYarn(l, tau, update));
@@ -110,32 +112,41 @@ TEST_P(ZenerYarnTest, RelaxedLimitConvergesToSmithWithTheRelaxedModulus) {
   const double relaxed = kK1 * kK2 / (kK1 + kK2);
   const double exact = SmithEnergyPutIn(relaxed, kRho, kKgPerM, kV, kT);
   ASSERT_NEAR(exact, 0.0707153, 1e-7);  // the elastic Smith yarn's answer (README)
-  const std::vector<Level> levels = Run(kRelaxedTau, u, relaxed);
+  const std::vector<Level> levels = RunLevels(kRelaxedTau, u, relaxed);
   Print("relaxed", u, exact, levels);
   for (size_t k = 0; k < levels.size(); ++k) {
     const double err = std::abs(levels[k].zener - exact);
-    // The elastic yarn's own error at 1 mm is 9e-4 of the answer (README
-    // table): the wave discretisation. 1.5e-3 bounds it at every level here.
+    // The wave discretisation: the elastic yarn's own error at 1 mm and this
+    // step is 9.7e-4 of the answer (printed above), less at finer L.
     EXPECT_LT(err, 1.5e-3 * exact) << "L " << levels[k].l;
-    if (k > 0) EXPECT_LT(err, std::abs(levels[k - 1].zener - exact)) << "the error falls with L";
-    // The update's own part: O(tau c / L) with tau c / L <= 4e-5 here.
-    EXPECT_LT(std::abs(levels[k].zener - levels[k].elastic), 1e-4 * exact) << "L " << levels[k].l;
-    EXPECT_LT(std::abs(levels[k].zener - levels[k].elastic), 0.2 * err)
-        << "the update's error is a small part of the error at L " << levels[k].l;
+    if (k > 0) {
+      EXPECT_LT(err, std::abs(levels[k - 1].zener - exact)) << "the error falls with L";
+    }
+    // The update's own part: the viscous stress is K1 beta tau c / L <= 6e-4
+    // of the elastic one, and only in the front's element, so its work is a
+    // far smaller part of the energy; 1e-3 of the discretisation error says
+    // the update (either) costs nothing in accuracy in this limit.
+    EXPECT_LT(std::abs(levels[k].zener - levels[k].elastic), 1e-3 * err)
+        << "the update's error is a negligible part of the error at L " << levels[k].l;
   }
 }
 
 TEST_P(ZenerYarnTest, InstantaneousLimitConvergesToSmithWithK1) {
   const ZenerUpdate u = GetParam();
   const double exact = SmithEnergyPutIn(kK1, kRho, kKgPerM, kV, kT);
-  const std::vector<Level> levels = Run(kInstantaneousTau, u, kK1);
+  const std::vector<Level> levels = RunLevels(kInstantaneousTau, u, kK1);
   Print("instantaneous", u, exact, levels);
   for (size_t k = 0; k < levels.size(); ++k) {
     const double err = std::abs(levels[k].zener - exact);
+    // The elastic K1 yarn's own error at 1 mm: 1.05e-3 of the answer.
     EXPECT_LT(err, 1.5e-3 * exact) << "L " << levels[k].l;
-    if (k > 0) EXPECT_LT(err, std::abs(levels[k - 1].zener - exact)) << "the error falls with L";
-    // The creep of the dashpot over the run, ~t/tau = 1.5e-5 of the strain.
-    EXPECT_LT(std::abs(levels[k].zener - levels[k].elastic), 1e-4 * exact) << "L " << levels[k].l;
+    if (k > 0) {
+      EXPECT_LT(err, std::abs(levels[k - 1].zener - exact)) << "the error falls with L";
+    }
+    // The creep of the dashpot over the run takes at most t/tau = 1.5e-5 of
+    // the strain, and so of the energy.
+    EXPECT_LT(std::abs(levels[k].zener - levels[k].elastic), kT / kInstantaneousTau * exact)
+        << "L " << levels[k].l;
   }
 }
 

@@ -203,10 +203,16 @@ TEST_F(RestRoundTripTest, StudyEventsFollowTheStudyToItsEnd) {
   }
   EXPECT_EQ(all.front().event, "state");
   EXPECT_NE(all.front().data.find("snapshot"), std::string::npos) << all.front().data;
-  for (size_t i = 0; i + 1 < all.size(); ++i) {
-    EXPECT_EQ(Field(all[i].data, "state"), "RUNNING") << "only the last event is final: " << all[i].data;
+  // Every event carries the study's state when it was written (members that
+  // finished in the poll that ended the study carry the final state): once
+  // final it stays final, and the stream ends with a state event.
+  for (size_t i = 1; i < all.size(); ++i) {
+    if (Field(all[i - 1].data, "state") != "RUNNING") {
+      EXPECT_EQ(Field(all[i].data, "state"), Field(all[i - 1].data, "state")) << all[i].data;
+    }
   }
   const SseEvent& last = all.back();
+  EXPECT_EQ(last.event, "state") << last.data;
   EXPECT_EQ(Field(last.data, "state"), "SUCCEEDED") << last.data;
   EXPECT_EQ(IntField(last.data, "members_total"), 3) << last.data;
   EXPECT_EQ(IntField(last.data, "members_finished"), 3) << last.data;

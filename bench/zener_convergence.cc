@@ -148,7 +148,10 @@ void Table(const char* history, bool quadratic) {
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   const double t_end = kStepsAtLevel0 * kPublishedStepS;
   const double q = kRate / t_end;  // q T^2 = r T: the curvature matters
-  for (double ratio : {1e-3, 1e-2, 1e-1, 1.0, 1e1, 1e2, 1e3}) {
+  // The last ratio is the Spectra dashpot's own: tau = 0.565 / (37.6 + 16.8)
+  // s = 10.4 ms (SPEC §4), 3.3e5 published steps.
+  const double spectra_ratio = 0.565 / (37.6 + 16.8) / kPublishedStepS;
+  for (double ratio : {1e-3, 1e-2, 1e-1, 1.0, 1e1, 1e2, 1e3, spectra_ratio}) {
     const ZenerParams p = WithTau(ratio * kPublishedStepS);
     auto strain = [&](double t) { return kRate * t + (quadratic ? q * t * t : 0.0); };
     const double ref = quadratic ? QuadraticStrainStress(p, kRate, q, t_end)
@@ -159,7 +162,7 @@ void Table(const char* history, bool quadratic) {
         const int n = kStepsAtLevel0 << level;
         err.push_back(std::abs(Integrate(u, p, t_end / n, n, strain) - ref) / std::abs(ref));
       }
-      std::printf("| %g | %s |", ratio, Name(u));
+      std::printf("| %.3g | %s |", ratio, Name(u));
       for (double e : err) std::printf(" %.2e |", e);
       // Below ~1e-13 the error is round-off: no order to observe.
       bool any = false;

@@ -22,6 +22,7 @@
 
 #include "solver/zener.h"
 #include "tests/solver/smith_closed_form.h"
+#include "tests/solver/zener_point.h"
 
 namespace {
 
@@ -49,28 +50,11 @@ ZenerCoefficients Coefficients(Update u, const ZenerParams& p, double dt) {
                                      : ZenerCoefficients::Exponential(p, dt);
 }
 
-// Closed form for eps = r t + q t^2 from rest (tests/solver/zener_test.cc):
-// eps2 = A t^2 + B t - tau B (1 - e^{-t/tau}), A = beta q, B = beta (r - 2 tau q).
-double QuadraticStrainStress(const ZenerParams& p, double r, double q, double t) {
-  const double tau = p.RelaxationTime();
-  const double beta = p.k1 / (p.k1 + p.k2);
-  const double a = beta * q, b = beta * (r - 2.0 * tau * q);
-  const double eps2 = a * t * t + b * t - tau * b * (-std::expm1(-t / tau));
-  return p.k1 * (r * t + q * t * t - eps2);
-}
-
 // The taut update of the solver's kernel (solver/fibre_elements.cc) at one
 // point, n steps of dt from rest; sigma at t = n dt.
 template <typename StrainFn>
 double Integrate(Update u, const ZenerParams& p, double dt, int n, StrainFn strain) {
-  const ZenerCoefficients c = Coefficients(u, p, dt);
-  double eps2 = 0.0, eps_old = strain(0.0), eps = eps_old;
-  for (int k = 1; k <= n; ++k) {
-    eps = strain(k * dt);
-    eps2 = c.a * eps2 + c.b * eps + c.d * eps_old;
-    eps_old = eps;
-  }
-  return p.k1 * (eps - eps2);
+  return laminate::solver::testing::IntegrateZenerPoint(Coefficients(u, p, dt), p, dt, n, strain);
 }
 
 // The law part of the kernel over arrays, as solver/fibre_elements.cc writes
@@ -154,7 +138,7 @@ void Table(const char* history, bool quadratic) {
   for (double ratio : {1e-3, 1e-2, 1e-1, 1.0, 1e1, 1e2, 1e3, spectra_ratio}) {
     const ZenerParams p = WithTau(ratio * kPublishedStepS);
     auto strain = [&](double t) { return kRate * t + (quadratic ? q * t * t : 0.0); };
-    const double ref = quadratic ? QuadraticStrainStress(p, kRate, q, t_end)
+    const double ref = quadratic ? laminate::solver::testing::ZenerQuadraticStrainStress(p, kRate, q, t_end)
                                  : ZenerConstantRateStress(p, kRate, t_end);
     for (Update u : {Update::kBackwardEuler, Update::kExponential}) {
       std::vector<double> err;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "tests/solver/zener_point.h"
 
 namespace laminate::solver {
 namespace {
@@ -32,32 +33,12 @@ ZenerCoefficients Coefficients(Scheme s, const ZenerParams& p, double dt) {
                                      : ZenerCoefficients::Exponential(p, dt);
 }
 
-// Drives the taut update eps2 <- a eps2 + b eps + d eps_old with the strain
-// history eps(t) from rest up to n steps of dt; returns sigma = K1 (eps - eps2)
-// at t = n dt.
 template <typename StrainFn>
 double Integrate(Scheme s, const ZenerParams& p, double dt, int n, StrainFn eps_of_t) {
-  const ZenerCoefficients c = Coefficients(s, p, dt);
-  double eps2 = 0.0, eps_old = eps_of_t(0.0);
-  double eps = eps_old;
-  for (int k = 1; k <= n; ++k) {
-    eps = eps_of_t(k * dt);
-    eps2 = c.a * eps2 + c.b * eps + c.d * eps_old;
-    eps_old = eps;
-  }
-  return p.k1 * (eps - eps2);
+  return testing::IntegrateZenerPoint(Coefficients(s, p, dt), p, dt, n, eps_of_t);
 }
 
-// Closed form for eps = r t + q t^2 from rest (tau d eps2/dt = beta eps - eps2,
-// eps2(0) = 0): eps2 = A t^2 + B t - tau B (1 - e^{-t/tau}), A = beta q,
-// B = beta (r - 2 tau q). q = 0 must reduce to ZenerConstantRateStress.
-double QuadraticStrainStress(const ZenerParams& p, double r, double q, double t) {
-  const double tau = p.RelaxationTime();
-  const double beta = p.k1 / (p.k1 + p.k2);
-  const double a = beta * q, b = beta * (r - 2.0 * tau * q);
-  const double eps2 = a * t * t + b * t - tau * b * (-std::expm1(-t / tau));
-  return p.k1 * (r * t + q * t * t - eps2);
-}
+using testing::ZenerQuadraticStrainStress;
 
 TEST(ZenerTest, DerivedNumbersOfTheSpectraFit) {
   const ZenerParams p = Spectra();
@@ -72,7 +53,7 @@ TEST(ZenerTest, MyClosedFormReducesToTheHeaderOne) {
   const ZenerParams p = WithTau(1e-6);
   for (double t : {1e-8, 1e-7, 1e-6, 5e-6, 3e-5}) {
     const double ref = ZenerConstantRateStress(p, 1e3, t);
-    EXPECT_NEAR(QuadraticStrainStress(p, 1e3, 0.0, t), ref, 1e-12 * std::abs(ref)) << t;
+    EXPECT_NEAR(ZenerQuadraticStrainStress(p, 1e3, 0.0, t), ref, 1e-12 * std::abs(ref)) << t;
   }
 }
 
@@ -192,7 +173,7 @@ TEST(ZenerTest, ObservedOrderOfConvergence) {
   for (double e : ex_ramp.errors) EXPECT_LT(e, 1e-11 * ramp_ref(t_end));
 
   const auto curve = [&](double t) { return r * t + q * t * t; };
-  const auto curve_ref = [&](double t) { return QuadraticStrainStress(p, r, q, t); };
+  const auto curve_ref = [&](double t) { return ZenerQuadraticStrainStress(p, r, q, t); };
   const OrderStudy be_c = Study(Scheme::kBackwardEuler, p, t_end, 10, curve, curve_ref);
   const OrderStudy ex_c = Study(Scheme::kExponential, p, t_end, 10, curve, curve_ref);
   Report("backward Euler, quadratic strain", be_c);

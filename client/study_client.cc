@@ -1,7 +1,9 @@
 #include "client/study_client.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -135,10 +137,12 @@ absl::StatusOr<v1::StudyJob::State> StudyClient::Watch(
     const std::string& id, absl::FunctionRef<void(const v1::StudyEvent&)> on_event, int max_reconnects) {
   int failures = 0;
   absl::Status last = absl::OkStatus();
+  int64_t last_sequence = 0;  // a reconnect numbers its events after this one
   while (failures <= max_reconnects) {
     grpc::ClientContext ctx;
     v1::WatchStudyRequest req;
     req.set_id(id);
+    req.set_after_sequence(last_sequence);
     std::unique_ptr<grpc::ClientReader<v1::StudyEvent>> reader = stub_->WatchStudy(&ctx, req);
     v1::StudyEvent event;
     v1::StudyJob::State state = v1::StudyJob::STATE_UNSPECIFIED;
@@ -147,6 +151,7 @@ absl::StatusOr<v1::StudyJob::State> StudyClient::Watch(
       got = true;
       failures = 0;
       state = event.state();
+      last_sequence = std::max(last_sequence, event.sequence());
       on_event(event);
     }
     grpc::Status s = reader->Finish();

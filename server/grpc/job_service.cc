@@ -4,6 +4,7 @@
 #include <memory>
 #include <mutex>
 
+#include "server/common/tsan_handoff.h"
 #include "server/grpc/status_mapping.h"
 #include "server/grpc/unary.h"
 #include "server/plots/job_plots.h"
@@ -64,10 +65,20 @@ class WatchReactor final : public grpc::ServerWriteReactor<v1::JobEvent> {
     pool->Schedule([call, copy, auth, authorization = std::move(authorization)] {
       call->Open(auth, authorization, copy);
     });
+    HandOff(this);
   }
-  void OnWriteDone(bool ok) override { call_->WriteDone(ok); }
-  void OnCancel() override { call_->Cancel(); }
+  void OnWriteDone(bool ok) override {
+    TakeOver(this);
+    call_->WriteDone(ok);
+    HandOff(this);
+  }
+  void OnCancel() override {
+    TakeOver(this);
+    call_->Cancel();
+    HandOff(this);
+  }
   void OnDone() override {
+    TakeOver(this);
     call_->Done();
     delete this;
   }
@@ -158,6 +169,7 @@ void WatchCall::Act(Action action, const grpc::Status& status) {
     reactor = reactor_;
   }
   if (reactor == nullptr) return;
+  HandOff(reactor);
   if (action == Action::kWrite) reactor->StartWrite(&event_);
   if (action == Action::kFinish) reactor->Finish(status);
 }
@@ -207,54 +219,63 @@ class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk>
       : manager_(manager), pool_(pool), auth_(auth), authorization_(std::move(authorization)),
         request_(*request) {
     pool_->Schedule([this] { Open(); });
+    HandOff(this);
   }
   void OnWriteDone(bool ok) override {
+    TakeOver(this);
     if (!ok) {
-      Finish(grpc::Status::CANCELLED);
+      End(grpc::Status::CANCELLED);
       return;
     }
     pool_->Schedule([this] { Next(); });
   }
-  void OnCancel() override { cancelled_ = true; }
-  void OnDone() override { delete this; }
+  void OnCancel() override {
+    TakeOver(this);
+    cancelled_ = true;
+    HandOff(this);
+  }
+  void OnDone() override {
+    TakeOver(this);
+    delete this;
+  }
 
  private:
   // Open and each Next run on pool threads, one at a time: the next is
-  // scheduled by OnWriteDone of the write the previous one started. gRPC
-  // orders them, but through its own (uninstrumented) synchronisation; the
-  // mutex states the ordering where ThreadSanitizer can see it.
+  // scheduled by OnWriteDone of the write the previous one started (gRPC's
+  // order, stated to ThreadSanitizer by HandOff/TakeOver).
   void Open() {
-    std::lock_guard<std::mutex> lock(mu_);
     absl::StatusOr<Principal> caller = AuthenticateCall(auth_, authorization_, Api::kJobs);
     absl::StatusOr<SeriesCursor> cursor =
         caller.ok() ? manager_->OpenSeries(*caller, request_)
                     : absl::StatusOr<SeriesCursor>(caller.status());
     if (!cursor.ok()) {
-      Finish(ToGrpcStatus(cursor.status()));
+      End(ToGrpcStatus(cursor.status()));
       return;
     }
     cursor_ = std::move(*cursor);
-    NextLocked();
+    Next();
   }
   void Next() {
-    std::lock_guard<std::mutex> lock(mu_);
-    NextLocked();
-  }
-  void NextLocked() {
     if (cancelled_) {
-      Finish(grpc::Status::CANCELLED);
+      End(grpc::Status::CANCELLED);
       return;
     }
     absl::StatusOr<bool> more = manager_->NextSeriesChunk(&cursor_, &chunk_);
     if (!more.ok()) {
-      Finish(ToGrpcStatus(more.status()));
+      End(ToGrpcStatus(more.status()));
       return;
     }
     if (!*more) {
-      Finish(grpc::Status::OK);
+      End(grpc::Status::OK);
       return;
     }
+    HandOff(this);
     StartWrite(&chunk_);
+  }
+  // Nothing may touch the reactor after Finish: OnDone may already run.
+  void End(const grpc::Status& status) {
+    HandOff(this);
+    Finish(status);
   }
 
   JobManager* const manager_;
@@ -262,9 +283,8 @@ class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk>
   const Authenticator* const auth_;
   const std::string authorization_;
   const v1::GetTimeSeriesRequest request_;
-  std::mutex mu_;
-  SeriesCursor cursor_;        // guarded by mu_
-  v1::TimeSeriesChunk chunk_;  // guarded by mu_; read by gRPC during a write
+  SeriesCursor cursor_;
+  v1::TimeSeriesChunk chunk_;  // read by gRPC during a write
   std::atomic<bool> cancelled_{false};
 };
 

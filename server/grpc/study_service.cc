@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "google/protobuf/util/time_util.h"
+#include "server/common/tsan_handoff.h"
 #include "server/grpc/status_mapping.h"
 #include "server/grpc/unary.h"
 
@@ -21,25 +22,36 @@ class StudyWatchReactor final : public grpc::ServerWriteReactor<v1::StudyEvent> 
                     std::string id, int64_t after_sequence)
       : manager_(manager), auth_(auth), authorization_(std::move(authorization)),
         id_(std::move(id)), sequence_(after_sequence) {
+    // Under the lock: the watch may end, and OnDone read thread_, before
+    // this assignment would otherwise be seen.
+    std::lock_guard<std::mutex> lock(mu_);
     thread_ = std::thread([this] { Run(); });
   }
   void OnWriteDone(bool ok) override {
+    TakeOver(this);
     std::lock_guard<std::mutex> lock(mu_);
     writing_ = false;
     if (!ok) cancelled_ = true;
     cv_.notify_all();
   }
   void OnCancel() override {
+    TakeOver(this);
     std::lock_guard<std::mutex> lock(mu_);
     cancelled_ = true;
     cv_.notify_all();
   }
   void OnDone() override {
+    TakeOver(this);
+    std::thread watch;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      watch = std::move(thread_);
+    }
     // OnDone may run inline in Finish on the watch thread itself.
-    if (thread_.get_id() == std::this_thread::get_id()) {
-      thread_.detach();
+    if (watch.get_id() == std::this_thread::get_id()) {
+      watch.detach();
     } else {
-      thread_.join();
+      watch.join();
     }
     delete this;
   }
@@ -55,6 +67,7 @@ class StudyWatchReactor final : public grpc::ServerWriteReactor<v1::StudyEvent> 
     event_ = std::move(event);
     writing_ = true;
     lock.unlock();
+    HandOff(this);
     StartWrite(&event_);
     lock.lock();
     cv_.wait(lock, [&] { return !writing_; });
@@ -65,17 +78,23 @@ class StudyWatchReactor final : public grpc::ServerWriteReactor<v1::StudyEvent> 
     return cancelled_;
   }
 
+  // Nothing may touch the reactor after Finish: OnDone may already run.
+  void End(const grpc::Status& status) {
+    HandOff(this);
+    Finish(status);
+  }
+
   void Run() {
     int64_t generation = -1;
     std::set<std::string> seen;  // finished member keys already reported
     bool first = true;
     v1::StudyJob::State last_state = v1::StudyJob::STATE_UNSPECIFIED;
     absl::StatusOr<Principal> caller = AuthenticateCall(auth_, authorization_, Api::kJobs);
-    if (!caller.ok()) return Finish(ToGrpcStatus(caller.status()));
+    if (!caller.ok()) return End(ToGrpcStatus(caller.status()));
     while (true) {
-      if (Cancelled()) return Finish(grpc::Status::CANCELLED);
+      if (Cancelled()) return End(grpc::Status::CANCELLED);
       absl::StatusOr<v1::StudyJob> study = manager_->Get(*caller, id_, true);
-      if (!study.ok()) return Finish(ToGrpcStatus(study.status()));
+      if (!study.ok()) return End(ToGrpcStatus(study.status()));
       auto base = [&] {
         v1::StudyEvent e;
         e.set_state(study->state());
@@ -92,7 +111,7 @@ class StudyWatchReactor final : public grpc::ServerWriteReactor<v1::StudyEvent> 
             seen.insert(m.key());
           }
         }
-        if (!Write(std::move(e))) return Finish(grpc::Status::CANCELLED);
+        if (!Write(std::move(e))) return End(grpc::Status::CANCELLED);
         first = false;
       } else {
         for (const v1::MemberRun& m : study->result().members()) {
@@ -103,16 +122,16 @@ class StudyWatchReactor final : public grpc::ServerWriteReactor<v1::StudyEvent> 
           v1::StudyEvent e = base();
           *e.mutable_member() = m;
           e.set_message("member finished");
-          if (!Write(std::move(e))) return Finish(grpc::Status::CANCELLED);
+          if (!Write(std::move(e))) return End(grpc::Status::CANCELLED);
         }
       }
       if (study->state() != last_state && last_state != v1::StudyJob::STATE_UNSPECIFIED) {
         v1::StudyEvent e = base();
         e.set_message(study->error().empty() ? study->result().message() : study->error());
-        if (!Write(std::move(e))) return Finish(grpc::Status::CANCELLED);
+        if (!Write(std::move(e))) return End(grpc::Status::CANCELLED);
       }
       last_state = study->state();
-      if (study->state() != v1::StudyJob::RUNNING) return Finish(grpc::Status::OK);
+      if (study->state() != v1::StudyJob::RUNNING) return End(grpc::Status::OK);
       generation = manager_->WaitForChange(generation, absl::Milliseconds(500));
     }
   }

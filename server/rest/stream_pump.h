@@ -12,6 +12,7 @@
 
 #include "absl/base/thread_annotations.h"
 #include "server/common/mutex.h"
+#include "server/common/tsan_handoff.h"
 #include "absl/time/time.h"
 #include "grpcpp/client_context.h"
 #include "grpcpp/support/client_callback.h"
@@ -43,6 +44,7 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
     }
     bind(&context_, this);
     this->AddHold();  // OnDone waits until every message has been read
+    HandOff(this);
     this->StartRead(&buffer_);
     this->StartCall();
   }
@@ -62,7 +64,10 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
         resume = true;
       }
     }
-    if (resume) this->StartRead(&buffer_);
+    if (resume) {
+      HandOff(this);
+      this->StartRead(&buffer_);
+    }
     return Next::kItem;
   }
 
@@ -78,7 +83,10 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
         release = true;
       }
     }
-    if (release) this->RemoveHold();
+    if (release) {
+      HandOff(this);
+      this->RemoveHold();
+    }
   }
 
   // Returns at once if Start() was never called.
@@ -93,7 +101,9 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
   }
 
   void OnReadDone(bool ok) override {
+    TakeOver(this);
     if (!ok) {
+      HandOff(this);
       this->RemoveHold();
       return;
     }
@@ -111,11 +121,13 @@ class StreamPump final : public grpc::ClientReadReactor<Response> {
         paused_ = true;
       }
     }
+    if (more || release) HandOff(this);
     if (more) this->StartRead(&buffer_);
     if (release) this->RemoveHold();
   }
 
   void OnDone(const grpc::Status& status) override {
+    TakeOver(this);
     MutexLock lock(&mu_);
     status_ = status;
     done_ = true;

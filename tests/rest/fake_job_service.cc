@@ -12,6 +12,7 @@
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
 #include "google/protobuf/util/time_util.h"
+#include "server/common/tsan_handoff.h"
 
 namespace laminate::testing {
 namespace {
@@ -42,16 +43,22 @@ class SeriesWriter final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk> 
     Next();
   }
   void OnWriteDone(bool ok) override {
+    server::TakeOver(this);
     if (!ok) {
+      server::HandOff(this);
       Finish(grpc::Status(grpc::StatusCode::CANCELLED, "write failed"));
       return;
     }
     Next();
   }
-  void OnDone() override { delete this; }
+  void OnDone() override {
+    server::TakeOver(this);
+    delete this;
+  }
 
  private:
   void Next() {
+    server::HandOff(this);  // every branch starts an operation
     if (fail_after_ >= 0 && next_ == static_cast<size_t>(fail_after_)) {
       Finish(grpc::Status(grpc::StatusCode::INTERNAL, "store read failed"));
     } else if (next_ < chunks_.size()) {
@@ -70,7 +77,7 @@ class SeriesWriter final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk> 
 class FakeJobService::Watcher final
     : public grpc::ServerWriteReactor<v1::JobEvent> {
  public:
-  explicit Watcher(FakeJobService* service) : service_(service) {}
+  explicit Watcher(FakeJobService* service) : service_(service) { server::HandOff(this); }
 
   void Push(v1::JobEvent event) {
     {
@@ -103,6 +110,7 @@ class FakeJobService::Watcher final
   }
 
   void OnWriteDone(bool ok) override {
+    server::TakeOver(this);
     {
       server::MutexLock lock(&mu_);
       writing_ = false;
@@ -115,6 +123,7 @@ class FakeJobService::Watcher final
     Pump();
   }
   void OnCancel() override {
+    server::TakeOver(this);
     {
       server::MutexLock lock(&mu_);
       queue_.clear();
@@ -124,6 +133,7 @@ class FakeJobService::Watcher final
     Pump();
   }
   void OnDone() override {
+    server::TakeOver(this);
     service_->RemoveWatcher(this);
     delete this;
   }
@@ -146,6 +156,7 @@ class FakeJobService::Watcher final
         action = kFinish;
       }
     }
+    if (action != kNone) server::HandOff(this);
     if (action == kWrite) StartWrite(&current_);
     if (action == kFinish) Finish(status);
   }

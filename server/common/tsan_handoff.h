@@ -1,0 +1,41 @@
+// Tells ThreadSanitizer about the hand-offs gRPC makes between threads.
+//
+// gRPC's callback API runs a reactor's callbacks (OnReadDone, OnWriteDone,
+// OnDone, ...) on its own threads, after the operation the reactor started
+// (StartRead, StartWrite, Finish, ...) on another thread; gRPC orders the two
+// through its completion queues. Debian's gRPC is not built with
+// -fsanitize=thread, so TSan cannot see that order and reports every member a
+// reactor touches on both sides (even const members set in its constructor).
+// A reactor calls HandOff(this) before each operation it starts (and at the
+// end of its constructor) and TakeOver(this) first thing in each callback:
+// release and acquire on the reactor's address, the order gRPC guarantees. In
+// any other build both are empty.
+#ifndef LAMINATE_SERVER_COMMON_TSAN_HANDOFF_H_
+#define LAMINATE_SERVER_COMMON_TSAN_HANDOFF_H_
+
+#if defined(__SANITIZE_THREAD__)
+extern "C" void __tsan_acquire(void* addr);
+extern "C" void __tsan_release(void* addr);
+#endif
+
+namespace laminate::server {
+
+inline void HandOff(const void* reactor) {
+#if defined(__SANITIZE_THREAD__)
+  __tsan_release(const_cast<void*>(reactor));
+#else
+  (void)reactor;
+#endif
+}
+
+inline void TakeOver(const void* reactor) {
+#if defined(__SANITIZE_THREAD__)
+  __tsan_acquire(const_cast<void*>(reactor));
+#else
+  (void)reactor;
+#endif
+}
+
+}  // namespace laminate::server
+
+#endif  // LAMINATE_SERVER_COMMON_TSAN_HANDOFF_H_

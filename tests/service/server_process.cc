@@ -16,6 +16,8 @@
 #include <filesystem>
 #include <thread>
 
+#include "tests/service/test_deadline.h"
+
 namespace laminate::testing {
 
 ServerProcess::~ServerProcess() {
@@ -82,7 +84,10 @@ void ServerProcess::Kill9() {
 int ServerProcess::Terminate(int timeout_s) {
   if (pid_ <= 0) return -1;
   kill(pid_, SIGTERM);
-  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
+  // A server drains its running jobs first: stretched under TSan like every
+  // deadline of these tests (test_deadline.h).
+  auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s * kDeadlineScale);
   int status = 0;
   while (true) {
     pid_t r = waitpid(pid_, &status, WNOHANG);

@@ -818,7 +818,7 @@ TEST_F(ServiceTest, SigtermDrainsAndQueuedJobsSurviveARestart) {
 }
 
 TEST_F(ServiceTest, SigtermLetsRunningJobsFinishWithinTheGracePeriod) {
-  StartServer(1, {"--grace-seconds", "60"});
+  StartServer(1, {"--grace-seconds", std::to_string(60 * kDeadlineScale)});
   Job job = SubmitOk(LongScene(10e-3), true);
   WaitProgress(job.id());
   ASSERT_EQ(kill(server_->pid(), SIGTERM), 0);

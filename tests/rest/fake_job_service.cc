@@ -57,13 +57,17 @@ class SeriesWriter final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk> 
   }
 
  private:
+  // HandOff after the last write to a member, right before the operation.
   void Next() {
-    server::HandOff(this);  // every branch starts an operation
     if (fail_after_ >= 0 && next_ == static_cast<size_t>(fail_after_)) {
+      server::HandOff(this);
       Finish(grpc::Status(grpc::StatusCode::INTERNAL, "store read failed"));
     } else if (next_ < chunks_.size()) {
-      StartWrite(&chunks_[next_++]);
+      v1::TimeSeriesChunk* chunk = &chunks_[next_++];
+      server::HandOff(this);
+      StartWrite(chunk);
     } else {
+      server::HandOff(this);
       Finish(grpc::Status::OK);
     }
   }

@@ -95,7 +95,10 @@ class FaultTest : public ::testing::Test {
   }
 
   void StartServer(int workers, std::vector<std::string> extra = {}) {
-    std::vector<std::string> args = {"--workers", std::to_string(workers), "--lease-seconds", "2",
+    // Leases of 2 s (4x under TSan, whose slowdown made a heartbeat during a
+    // big upload late: tests/service/test_deadline.h).
+    std::vector<std::string> args = {"--workers", std::to_string(workers), "--lease-seconds",
+                                     std::to_string(2 * testing::kDeadlineScale),
                                      "--grace-seconds", "5",
                                      "--worker-arg=--server-timeout-seconds=10",
                                      "--worker-arg=--lease-wait-seconds=2"};

@@ -38,6 +38,7 @@
 #include "gtest/gtest.h"
 #include "laminate/v1/jobs.grpc.pb.h"
 #include "tests/service/server_process.h"
+#include "tests/service/test_deadline.h"
 #include "tests/service/test_scenes.h"
 
 namespace laminate::testing {

@@ -11,6 +11,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
 #include "google/protobuf/descriptor.h"
@@ -484,8 +485,9 @@ void ValidateGeometry(const v1::Scene& s, const solver::SceneLimits& limits,
     const double modelled_ny = static_cast<double>(half_y ? ny / 2 : ny) + 1;
     const double nodes = modelled_nx * modelled_ny * s.plies_size();
     if (nodes > static_cast<double>(limits.max_nodes)) {
+      // %.0f, not a cast: an absurd target gives more nodes than int64_t holds.
       e->Add("target", absl::StrCat("the modelled part (", symmetry, ") has ",
-                                    static_cast<int64_t>(nodes),
+                                    absl::StrFormat("%.0f", nodes),
                                     " nodes, above the limit max_nodes = ",
                                     limits.max_nodes));
     }

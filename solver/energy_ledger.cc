@@ -54,14 +54,16 @@ double StoredEnergyAt(const std::vector<PlyState>& plies, double back) {
 
 double TargetKinetic(const std::vector<PlyState>& plies, ThreadPool* pool,
                      std::vector<double>* rows) {
-  std::vector<int> first_row(plies.size() + 1, 0);
-  for (size_t k = 0; k < plies.size(); ++k) first_row[k + 1] = first_row[k] + plies[k].ny;
-  rows->assign(first_row.back(), 0.0);
+  size_t total = 0;
+  for (const PlyState& p : plies) total += p.ny;
+  rows->resize(total);  // every entry is written below; no allocation after the first sample
   const int chunks = pool != nullptr ? pool->threads() : 1;  // per ply
   auto chunk = [&](int item) {
-    const PlyState& p = plies[item / chunks];
+    const int k = item / chunks;
+    const PlyState& p = plies[k];
     const int c = item % chunks;
-    double* out = rows->data() + first_row[item / chunks];
+    double* out = rows->data();
+    for (int q = 0; q < k; ++q) out += plies[q].ny;
     for (int j = p.ny * c / chunks; j < p.ny * (c + 1) / chunks; ++j) {
       double k = 0;
       for (int n = j * p.nx; n < (j + 1) * p.nx; ++n)

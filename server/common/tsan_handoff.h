@@ -13,28 +13,17 @@
 #ifndef LAMINATE_SERVER_COMMON_TSAN_HANDOFF_H_
 #define LAMINATE_SERVER_COMMON_TSAN_HANDOFF_H_
 
+namespace laminate::server {
+
 #if defined(__SANITIZE_THREAD__)
 extern "C" void __tsan_acquire(void* addr);
 extern "C" void __tsan_release(void* addr);
-#endif
-
-namespace laminate::server {
-
-inline void HandOff(const void* reactor) {
-#if defined(__SANITIZE_THREAD__)
-  __tsan_release(const_cast<void*>(reactor));
+inline void HandOff(const void* reactor) { __tsan_release(const_cast<void*>(reactor)); }
+inline void TakeOver(const void* reactor) { __tsan_acquire(const_cast<void*>(reactor)); }
 #else
-  (void)reactor;
+inline void HandOff(const void*) {}
+inline void TakeOver(const void*) {}
 #endif
-}
-
-inline void TakeOver(const void* reactor) {
-#if defined(__SANITIZE_THREAD__)
-  __tsan_acquire(const_cast<void*>(reactor));
-#else
-  (void)reactor;
-#endif
-}
 
 }  // namespace laminate::server
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "solver/select_bits.h"
+
 namespace laminate::solver::internal {
 
 bool BondStage::Breaks(const PlyState& a, const PlyState& b, const BondedInterface& bi,
@@ -54,12 +56,12 @@ void BondStage::Rows(std::vector<PlyState>& plies, BondedInterface& bi, int j0, 
       const double vx = ca * avx[n] + cb * bvx[n];
       const double vy = ca * avy[n] + cb * bvy[n];
       const double vz = ca * avz[n] + cb * bvz[n];
-      ax[n] = merge ? x : ax[n], bx[n] = merge ? x : bx[n];
-      ay[n] = merge ? y : ay[n], by[n] = merge ? y : by[n];
-      az[n] = merge ? z : az[n], bz[n] = merge ? z : bz[n];
-      avx[n] = merge ? vx : avx[n], bvx[n] = merge ? vx : bvx[n];
-      avy[n] = merge ? vy : avy[n], bvy[n] = merge ? vy : bvy[n];
-      avz[n] = merge ? vz : avz[n], bvz[n] = merge ? vz : bvz[n];
+      ax[n] = SelectBits(merge, x, ax[n]), bx[n] = SelectBits(merge, x, bx[n]);
+      ay[n] = SelectBits(merge, y, ay[n]), by[n] = SelectBits(merge, y, by[n]);
+      az[n] = SelectBits(merge, z, az[n]), bz[n] = SelectBits(merge, z, bz[n]);
+      avx[n] = SelectBits(merge, vx, avx[n]), bvx[n] = SelectBits(merge, vx, bvx[n]);
+      avy[n] = SelectBits(merge, vy, avy[n]), bvy[n] = SelectBits(merge, vy, bvy[n]);
+      avz[n] = SelectBits(merge, vz, avz[n]), bvz[n] = SelectBits(merge, vz, bvz[n]);
     }
     bi.row_new_debond[j] = broke != 0;
   }

@@ -56,6 +56,7 @@ void SphereContact::GrowIfNeeded(const PlyState& p, Window& w, const ProjectileS
 void SphereContact::BeforeStep(std::vector<PlyState>& plies, const ProjectileState& proj) {
   for (Window& w : windows_) {
     PlyState& p = plies[w.ply];
+    GrowIfNeeded(p, w, proj);
     const int i0 = std::max(0, w.i_centre - w.half), i1 = std::min(p.nx - 1, w.i_centre + w.half);
     const int j0 = std::max(0, w.j_centre - w.half), j1 = std::min(p.ny - 1, w.j_centre + w.half);
     for (int j = j0; j <= j1; ++j) {

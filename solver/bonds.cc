@@ -16,55 +16,110 @@ bool BondStage::Breaks(const PlyState& a, const PlyState& b, const BondedInterfa
   return (opening || both_directions_) && dx * dx + dy * dy + dz * dz > delta * delta;
 }
 
-void BondStage::Rows(std::vector<PlyState>& plies, BondedInterface& bi, int j0, int j1) {
-  PlyState& a = plies[bi.upper];
-  PlyState& b = plies[bi.upper + 1];
-  const int nx = a.nx;
+namespace {
+
+// The twelve arrays of a bonded pair's two nodes.
+struct PairArrays {
+  double* __restrict ax;
+  double* __restrict ay;
+  double* __restrict az;
+  double* __restrict avx;
+  double* __restrict avy;
+  double* __restrict avz;
+  double* __restrict bx;
+  double* __restrict by;
+  double* __restrict bz;
+  double* __restrict bvx;
+  double* __restrict bvy;
+  double* __restrict bvz;
+};
+
+PairArrays Arrays(PlyState& a, PlyState& b) {
+  return {a.x.data(), a.y.data(), a.z.data(), a.vx.data(), a.vy.data(), a.vz.data(),
+          b.x.data(), b.y.data(), b.z.data(), b.vx.data(), b.vy.data(), b.vz.data()};
+}
+
+// Pair n, if `is_bonded`: broken (eq. 8; the nodes left as they are) or merged
+// at the mass-weighted mean (returns true). Branch-free, so that the row loop
+// vectorises: every pair is merged or kept by a select. The row pass and the
+// deferred pass both run this, so a pair gets the same bits in either.
+[[gnu::always_inline]] inline bool MergeOrBreak(const PairArrays& p, const double* __restrict wa,
+                                                const double* __restrict wb, int n, bool is_bonded,
+                                                bool both, double d2max) {
+  const double dx = p.bx[n] - p.ax[n], dy = p.by[n] - p.ay[n], dz = p.bz[n] - p.az[n];
+  const bool breaks = is_bonded & ((dz > 0.0) | both) & (dx * dx + dy * dy + dz * dz > d2max);
+  const bool merge = is_bonded & !breaks;
+  const double ca = wa[n], cb = wb[n];
+  const double x = ca * p.ax[n] + cb * p.bx[n];
+  const double y = ca * p.ay[n] + cb * p.by[n];
+  const double z = ca * p.az[n] + cb * p.bz[n];
+  const double vx = ca * p.avx[n] + cb * p.bvx[n];
+  const double vy = ca * p.avy[n] + cb * p.bvy[n];
+  const double vz = ca * p.avz[n] + cb * p.bvz[n];
+  p.ax[n] = SelectBits(merge, x, p.ax[n]), p.bx[n] = SelectBits(merge, x, p.bx[n]);
+  p.ay[n] = SelectBits(merge, y, p.ay[n]), p.by[n] = SelectBits(merge, y, p.by[n]);
+  p.az[n] = SelectBits(merge, z, p.az[n]), p.bz[n] = SelectBits(merge, z, p.bz[n]);
+  p.avx[n] = SelectBits(merge, vx, p.avx[n]), p.bvx[n] = SelectBits(merge, vx, p.bvx[n]);
+  p.avy[n] = SelectBits(merge, vy, p.avy[n]), p.bvy[n] = SelectBits(merge, vy, p.bvy[n]);
+  p.avz[n] = SelectBits(merge, vz, p.avz[n]), p.bvz[n] = SelectBits(merge, vz, p.bvz[n]);
+  return merge;
+}
+
+// Before any parallel use (Defer, or Apply's own pass).
+void EnsureMergeWeights(const PlyState& a, const PlyState& b, BondedInterface& bi) {
+  const size_t pairs = static_cast<size_t>(a.nodes());
+  if (bi.merge_wa.size() == pairs) return;
+  // The same two divisions the merge did per step: the same bits.
+  bi.merge_wa.resize(pairs);
+  bi.merge_wb.resize(pairs);
+  for (size_t n = 0; n < pairs; ++n) {
+    const double w = a.mass[n] + b.mass[n];
+    bi.merge_wa[n] = a.mass[n] / w;
+    bi.merge_wb[n] = b.mass[n] / w;
+  }
+}
+
+}  // namespace
+
+void MergeBondedRow(PlyState& a, PlyState& b, BondedInterface& bi, bool both_directions, int j) {
+  const PairArrays p = Arrays(a, b);
   const double d2max = bi.delta_debond_m * bi.delta_debond_m;
-  const bool both = both_directions_;
-  double* __restrict ax = a.x.data();
-  double* __restrict ay = a.y.data();
-  double* __restrict az = a.z.data();
-  double* __restrict avx = a.vx.data();
-  double* __restrict avy = a.vy.data();
-  double* __restrict avz = a.vz.data();
-  double* __restrict bx = b.x.data();
-  double* __restrict by = b.y.data();
-  double* __restrict bz = b.z.data();
-  double* __restrict bvx = b.vx.data();
-  double* __restrict bvy = b.vy.data();
-  double* __restrict bvz = b.vz.data();
   const double* __restrict wa = bi.merge_wa.data();
   const double* __restrict wb = bi.merge_wb.data();
   double* __restrict bonded = bi.bonded.data();
-  for (int j = j0; j < j1; ++j) {
-    int broke = 0;
-    // Branch-free so that it vectorises: every pair is merged or kept by a
-    // select; a breaking bond (rare) is flagged for the serial scan.
+  int broke = 0;
+  const int n0 = j * a.nx, n1 = n0 + a.nx;
 #pragma GCC ivdep
-    for (int n = j * nx; n < (j + 1) * nx; ++n) {
-      const double dx = bx[n] - ax[n], dy = by[n] - ay[n], dz = bz[n] - az[n];
-      const bool is_bonded = bonded[n] != 0.0;
-      const bool breaks = is_bonded && (dz > 0.0 || both) && dx * dx + dy * dy + dz * dz > d2max;
-      const bool merge = is_bonded && !breaks;
-      broke |= static_cast<int>(breaks);
-      bonded[n] = merge ? 1.0 : 0.0;
-      const double ca = wa[n], cb = wb[n];
-      const double x = ca * ax[n] + cb * bx[n];
-      const double y = ca * ay[n] + cb * by[n];
-      const double z = ca * az[n] + cb * bz[n];
-      const double vx = ca * avx[n] + cb * bvx[n];
-      const double vy = ca * avy[n] + cb * bvy[n];
-      const double vz = ca * avz[n] + cb * bvz[n];
-      ax[n] = SelectBits(merge, x, ax[n]), bx[n] = SelectBits(merge, x, bx[n]);
-      ay[n] = SelectBits(merge, y, ay[n]), by[n] = SelectBits(merge, y, by[n]);
-      az[n] = SelectBits(merge, z, az[n]), bz[n] = SelectBits(merge, z, bz[n]);
-      avx[n] = SelectBits(merge, vx, avx[n]), bvx[n] = SelectBits(merge, vx, bvx[n]);
-      avy[n] = SelectBits(merge, vy, avy[n]), bvy[n] = SelectBits(merge, vy, bvy[n]);
-      avz[n] = SelectBits(merge, vz, avz[n]), bvz[n] = SelectBits(merge, vz, bvz[n]);
-    }
-    bi.row_new_debond[j] = broke != 0;
+  for (int n = n0; n < n1; ++n) {
+    const double state = bonded[n];
+    const bool is_bonded = state == 1.0;
+    const bool merged = MergeOrBreak(p, wa, wb, n, is_bonded, both_directions, d2max);
+    broke |= static_cast<int>(is_bonded) & static_cast<int>(!merged);
+    bonded[n] = SelectBits(state == 2.0, 2.0, merged ? 1.0 : 0.0);
   }
+  if (broke) bi.row_new_debond[j] = 1;
+}
+
+void BondStage::Defer(const std::vector<PlyState>& plies, BondedInterface& bi,
+                      const std::vector<SearchWindow>& windows,
+                      const std::vector<const std::vector<VelocityCorrection>*>& corrections) {
+  EnsureMergeWeights(plies[bi.upper], plies[bi.upper + 1], bi);
+  bi.deferred.clear();
+  if (!bi.fused) return;
+  const int nx = plies[bi.upper].nx;
+  auto defer = [&](int n) {
+    if (bi.bonded[n] != 1.0) return;
+    bi.bonded[n] = 2.0;
+    bi.deferred.push_back(n);
+  };
+  for (const SearchWindow& w : windows) {
+    if (w.ply != bi.upper && w.ply != bi.upper + 1) continue;
+    for (int j = w.j0; j <= w.j1; ++j)
+      for (int i = w.i0; i <= w.i1; ++i) defer(j * nx + i);
+  }
+  for (const auto* list : corrections)
+    for (const VelocityCorrection& c : *list)
+      if (c.ply == bi.upper || c.ply == bi.upper + 1) defer(c.node);
 }
 
 double BondStage::CorrectionLoss(
@@ -108,24 +163,29 @@ BondStepResult BondStage::Apply(
     ThreadPool& pool, std::vector<PlyState>& plies, BondedInterface& bi,
     const std::vector<const std::vector<VelocityCorrection>*>& corrections) {
   bi.merge_lost_j += CorrectionLoss(plies, bi, corrections);
-  const size_t pairs = static_cast<size_t>(plies[bi.upper].nodes());
-  if (bi.merge_wa.size() != pairs) {
-    // The same two divisions the merge did per step: the same bits.
-    const auto& ma = plies[bi.upper].mass;
-    const auto& mb = plies[bi.upper + 1].mass;
-    bi.merge_wa.resize(pairs);
-    bi.merge_wb.resize(pairs);
-    for (size_t n = 0; n < pairs; ++n) {
-      const double w = ma[n] + mb[n];
-      bi.merge_wa[n] = ma[n] / w;
-      bi.merge_wb[n] = mb[n] / w;
+  PlyState& a = plies[bi.upper];
+  PlyState& b = plies[bi.upper + 1];
+  const int ny = a.ny;
+  if (bi.fused) {
+    // The deferred pairs, in the order they were marked (each pair is alone:
+    // the order does not change a bit).
+    const PairArrays p = Arrays(a, b);
+    const double d2max = bi.delta_debond_m * bi.delta_debond_m;
+    for (int n : bi.deferred) {
+      const bool merged =
+          MergeOrBreak(p, bi.merge_wa.data(), bi.merge_wb.data(), n, true, both_directions_, d2max);
+      if (!merged) bi.row_new_debond[n / a.nx] = 1;
+      bi.bonded[n] = merged ? 1.0 : 0.0;
     }
+    bi.deferred.clear();
+  } else {
+    EnsureMergeWeights(a, b, bi);
+    const int tasks = (ny + rows_per_task_ - 1) / rows_per_task_;
+    pool.ParallelFor(tasks, [&](int t) {
+      for (int j = t * rows_per_task_; j < std::min(ny, (t + 1) * rows_per_task_); ++j)
+        MergeBondedRow(a, b, bi, both_directions_, j);
+    });
   }
-  const int ny = plies[bi.upper].ny;
-  const int tasks = (ny + rows_per_task_ - 1) / rows_per_task_;
-  pool.ParallelFor(tasks, [&](int t) {
-    Rows(plies, bi, t * rows_per_task_, std::min(ny, (t + 1) * rows_per_task_));
-  });
   BondStepResult r;
   const int nx = plies[bi.upper].nx;
   for (int j = 0; j < ny; ++j) {

@@ -21,6 +21,16 @@
 // staggered energy (see CorrectionEnergy in model.h) it removes
 //   1/2 mu r . (c_a - c_b),   mu = m_a m_b/(m_a+m_b),  r = v_a - v_b,
 // which is booked as merge loss.
+//
+// Where the merge runs. For plies updated together (PlyUpdater, a bonded
+// stack), row j of a pair is merged right after both plies moved row j, while
+// the row is still in cache (MergeBondedRow): the merge pass over the whole
+// interface cost 14-27 % of the published run on its own (BENCHMARKS.md). A
+// pair a kinematic correction may touch before the merge is due (inside the
+// sphere's search window, or pushed by inter-ply contact the step before) is
+// marked deferred (bonded = 2) before the step and merged afterwards, alone,
+// in Apply, exactly as the whole pass did: the results are bit for bit those
+// of one pass after the sphere push-out.
 #ifndef LAMINATE_SOLVER_BONDS_H_
 #define LAMINATE_SOLVER_BONDS_H_
 
@@ -35,10 +45,22 @@ struct BondStepResult {
   int new_debonds = 0;
 };
 
+// Merges, or breaks (eq. 8), the bonded pairs of row j that are not deferred;
+// flags bi.row_new_debond[j] if a bond broke.
+void MergeBondedRow(PlyState& a, PlyState& b, BondedInterface& bi, bool both_directions, int j);
+
 class BondStage {
  public:
   BondStage(bool both_directions, int rows_per_task)
       : both_directions_(both_directions), rows_per_task_(rows_per_task) {}
+  // Before the ply update of a fused interface: mark deferred the bonded
+  // pairs that `windows` (sphere search windows) or `corrections` (inter-ply
+  // pushes since the last merge) may touch.
+  void Defer(const std::vector<PlyState>& plies, BondedInterface& bi,
+             const std::vector<SearchWindow>& windows,
+             const std::vector<const std::vector<VelocityCorrection>*>& corrections);
+  // After the sphere push-out: the deferred pairs of a fused interface, or
+  // every pair of one that is not, then the bookkeeping of new debonds.
   // `corrections`: kinematic corrections since the last merge (any plies).
   BondStepResult Apply(ThreadPool& pool, std::vector<PlyState>& plies, BondedInterface& bi,
                        const std::vector<const std::vector<VelocityCorrection>*>& corrections);
@@ -46,7 +68,6 @@ class BondStage {
   static double MergeLost(const BondedInterface& bi);
 
  private:
-  void Rows(std::vector<PlyState>& plies, BondedInterface& bi, int j0, int j1);
   bool Breaks(const PlyState& a, const PlyState& b, const BondedInterface& bi, int n) const;
   double CorrectionLoss(const std::vector<PlyState>& plies, const BondedInterface& bi,
                         const std::vector<const std::vector<VelocityCorrection>*>& corrections);

@@ -80,6 +80,13 @@ struct VelocityCorrection {
   double dvx = 0, dvy = 0, dvz = 0;
 };
 
+// The grid nodes i0..i1 x j0..j1 (inclusive) of one ply that a kinematic
+// correction may touch this step (the sphere's search window).
+struct SearchWindow {
+  int ply = 0;
+  int i0 = 0, i1 = -1, j0 = 0, j1 = -1;
+};
+
 // The change of the ledger's energy (kinetic at t+dt/2 plus the mean stored
 // energy at t, t+dt) when a node's half-step velocity v is corrected by dv
 // between the velocity and the position update (the position moves dv dt):
@@ -99,8 +106,13 @@ struct BondedInterface {
   int upper = 0;  // index of the impact-side ply
   bool has_bonds = false;
   double delta_debond_m = 0;   // eq. (8) for a full node (scaled per node)
-  // 1.0 while bonded, 0.0 after (a double, so the merge pass vectorises).
+  // 1.0 while bonded, 0.0 after (a double, so the merge pass vectorises);
+  // 2.0: bonded, its merge deferred to after the sphere push-out this step
+  // (see bonds.h).
   std::vector<double> bonded;
+  // Merged in the ply update, row by row (both plies in one PlyUpdater group).
+  bool fused = false;
+  std::vector<int32_t> deferred;  // the pairs marked 2.0 this step
   std::vector<double> bond_area_m2;  // L^2 x node weight
   // Merge weights m_a / (m_a + m_b) and m_b / (m_a + m_b) per node pair:
   // constant, so computed once (BondStage) instead of two divisions per pair

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "solver/bonds.h"
+
 namespace laminate::solver::internal {
 namespace {
 
@@ -74,37 +76,61 @@ void NodeRow(PlyState& p, int j, const double* fxe, int stride, const double* fy
 
 }  // namespace
 
-void PlyUpdater::Init(std::vector<PlyState>* plies, int blocks_per_ply) {
+void PlyUpdater::Init(std::vector<PlyState>* plies, std::vector<BondedInterface>* interfaces,
+                      bool fuse_bonds, bool bond_both_directions, int blocks_per_ply) {
   plies_ = plies;
+  interfaces_ = interfaces;
+  bond_both_directions_ = bond_both_directions;
   plans_.assign(plies->size(), {});
   blocks_.clear();
+  // Groups: runs of plies joined by bonded interfaces on the same grid.
+  std::vector<int> joined(plies->size(), 0);  // ply k is bonded to ply k + 1
+  for (BondedInterface& bi : *interfaces) {
+    const PlyState& a = (*plies)[bi.upper];
+    const PlyState& b = (*plies)[bi.upper + 1];
+    bi.fused = fuse_bonds && bi.has_bonds && a.nx == b.nx && a.ny == b.ny;
+    if (bi.fused) joined[bi.upper] = 1;
+  }
   size_t max_nx = 0;
   for (size_t k = 0; k < plies->size(); ++k) {
     PlyState& p = (*plies)[k];
-    PlyPlan& plan = plans_[k];
     for (int e = 0; e < 2; ++e) {
-      plan.x_fn[e] = SelectElementRow(p.ex, e == 1);
-      plan.y_fn[e] = SelectElementRow(p.ey, e == 1);
-    }
-    // At least 8 rows a block: thin blocks cost more in pre-pass than they gain.
-    const int nb = std::max(1, std::min(blocks_per_ply, p.ny / 8));
-    for (int b = 0; b < nb; ++b) {
-      Block blk{static_cast<int>(k), p.ny * b / nb, p.ny * (b + 1) / nb};
-      blocks_.push_back(blk);
-      if (b + 1 < nb) {
-        plan.boundary_rows.push_back(blk.j1 - 1);
-        plan.boundary_force.emplace_back(3 * p.nx, 0.0);
-      }
+      plans_[k].x_fn[e] = SelectElementRow(p.ex, e == 1);
+      plans_[k].y_fn[e] = SelectElementRow(p.ey, e == 1);
     }
     max_nx = std::max(max_nx, static_cast<size_t>(p.nx));
   }
-  scratch_.resize(blocks_.size());
-  for (auto& s : scratch_) {
-    const size_t n = 3 * (max_nx + 1);
-    s.fx.assign(n, 0.0);
-    s.fy_a.assign(n, 0.0);
-    s.fy_b.assign(n, 0.0);
-    s.zeros.assign(n, 0.0);
+  for (size_t k0 = 0; k0 < plies->size();) {
+    size_t k1 = k0 + 1;
+    while (k1 < plies->size() && joined[k1 - 1]) ++k1;
+    const int group = static_cast<int>(k1 - k0);
+    const int ny = (*plies)[k0].ny;
+    // As many blocks per group as its plies would have had on their own, and
+    // at least 8 rows a block: thin blocks cost more in pre-pass than they gain.
+    const int wanted = blocks_per_ply == 1 ? 1 : blocks_per_ply * group;
+    const int nb = std::max(1, std::min(wanted, ny / 8));
+    for (int b = 0; b < nb; ++b) {
+      Block blk{static_cast<int>(k0), group, ny * b / nb, ny * (b + 1) / nb};
+      blocks_.push_back(blk);
+      if (b + 1 < nb) {
+        for (size_t k = k0; k < k1; ++k) {
+          plans_[k].boundary_rows.push_back(blk.j1 - 1);
+          plans_[k].boundary_force.emplace_back(3 * (*plies)[k].nx, 0.0);
+        }
+      }
+    }
+    k0 = k1;
+  }
+  scratch_.assign(blocks_.size(), {});
+  for (size_t i = 0; i < blocks_.size(); ++i) {
+    scratch_[i].resize(blocks_[i].plies);
+    for (auto& s : scratch_[i]) {
+      const size_t n = 3 * (max_nx + 1);
+      s.fx.assign(n, 0.0);
+      s.fy_a.assign(n, 0.0);
+      s.fy_b.assign(n, 0.0);
+      s.zeros.assign(n, 0.0);
+    }
   }
 }
 
@@ -115,33 +141,43 @@ const double* PlyUpdater::BoundaryForce(int ply, int row) const {
   return nullptr;
 }
 
-void PlyUpdater::RunBlock(const Block& b, Scratch& s, double dt, bool energy) {
-  PlyState& p = (*plies_)[b.ply];
-  const PlyPlan& plan = plans_[b.ply];
+void PlyUpdater::Row(int ply, int j, const Block& b, Scratch& s, double dt, bool energy) {
+  PlyState& p = (*plies_)[ply];
+  const PlyPlan& plan = plans_[ply];
   const int nx = p.nx;
   const int stride = nx + 1;
   // fx padded by one zero in front of each component: element -1 is absent.
   double* fx = s.fx.data() + 1;
-  fx[nx - 1] = fx[stride + nx - 1] = fx[2 * stride + nx - 1] = 0.0;
-  fx[-1] = fx[stride - 1] = fx[2 * stride - 1] = 0.0;
-  const double* below = b.j0 == 0 ? s.zeros.data() : BoundaryForce(b.ply, b.j0 - 1);
-  double* own[2] = {s.fy_a.data(), s.fy_b.data()};
-  int next_own = 0;
+  if (j == b.j0) {
+    fx[nx - 1] = fx[stride + nx - 1] = fx[2 * stride + nx - 1] = 0.0;
+    fx[-1] = fx[stride - 1] = fx[2 * stride - 1] = 0.0;
+    s.below = b.j0 == 0 ? s.zeros.data() : BoundaryForce(ply, b.j0 - 1);
+    s.next_own = 0;
+  }
+  XRow(p, j, plan.x_fn[energy], dt, fx, stride);
+  const double* above;
+  if (j == p.ny - 1) {
+    above = s.zeros.data();
+  } else if (j == b.j1 - 1) {
+    above = BoundaryForce(ply, j);
+  } else {
+    double* buf = s.next_own == 0 ? s.fy_a.data() : s.fy_b.data();
+    s.next_own ^= 1;
+    YRow(p, j, plan.y_fn[energy], dt, buf);
+    above = buf;
+  }
+  NodeRow(p, j, fx, stride, s.below, above, dt);
+  s.below = above;
+}
+
+void PlyUpdater::RunBlock(const Block& b, std::vector<Scratch>& s, double dt, bool energy) {
   for (int j = b.j0; j < b.j1; ++j) {
-    XRow(p, j, plan.x_fn[energy], dt, fx, stride);
-    const double* above;
-    if (j == p.ny - 1) {
-      above = s.zeros.data();
-    } else if (j == b.j1 - 1) {
-      above = BoundaryForce(b.ply, j);
-    } else {
-      double* buf = own[next_own];
-      next_own ^= 1;
-      YRow(p, j, plan.y_fn[energy], dt, buf);
-      above = buf;
+    for (int g = 0; g < b.plies; ++g) Row(b.ply0 + g, j, b, s[g], dt, energy);
+    // Row j of every ply has moved: merge its bonded pairs.
+    for (int g = 0; g + 1 < b.plies; ++g) {
+      BondedInterface& bi = (*interfaces_)[b.ply0 + g];
+      MergeBondedRow((*plies_)[bi.upper], (*plies_)[bi.upper + 1], bi, bond_both_directions_, j);
     }
-    NodeRow(p, j, fx, stride, below, above, dt);
-    below = above;
   }
 }
 

@@ -3,6 +3,11 @@
 // processed in blocks (one per thread); the y-elements that join two blocks are
 // computed first, in a serial pre-pass, so a block never reads a row another
 // block has already moved.
+//
+// Plies joined by bonds (a bonded stack, same grid) are one group: a block
+// holds rows j0..j1 of every ply of the group, moves row j of each ply in
+// turn and then merges the row's bonded pairs (bonds.h, MergeBondedRow), so
+// that the merge finds the row in cache instead of making a pass of its own.
 #ifndef LAMINATE_SOLVER_PLY_UPDATE_H_
 #define LAMINATE_SOLVER_PLY_UPDATE_H_
 
@@ -16,14 +21,18 @@ namespace laminate::solver::internal {
 
 class PlyUpdater {
  public:
-  // `blocks_per_ply`: row blocks per ply (the thread count).
-  void Init(std::vector<PlyState>* plies, int blocks_per_ply);
+  // `blocks_per_ply`: row blocks per ply (1 for one thread, else a few per
+  // thread). With `fuse_bonds`, bonded interfaces of `interfaces` whose two
+  // plies share a grid are merged in the update and marked `fused`.
+  void Init(std::vector<PlyState>* plies, std::vector<BondedInterface>* interfaces,
+            bool fuse_bonds, bool bond_both_directions, int blocks_per_ply);
   // One step of every ply. `energy`: also record stored energy per row.
   void Step(ThreadPool& pool, double dt_s, bool energy);
 
  private:
   struct Block {
-    int ply = 0, j0 = 0, j1 = 0;
+    int ply0 = 0, plies = 1;  // the group: plies ply0 .. ply0 + plies - 1
+    int j0 = 0, j1 = 0;
   };
   struct PlyPlan {
     ElementRowFn x_fn[2] = {nullptr, nullptr};  // [energy]
@@ -31,17 +40,25 @@ class PlyUpdater {
     std::vector<int> boundary_rows;          // y-element rows between blocks
     std::vector<std::vector<double>> boundary_force;  // 3*nx each
   };
+  // One block's buffers for one ply, and where the block is in its rows: the
+  // y-element forces below the next row, and which own buffer takes the next
+  // row's.
   struct Scratch {
     std::vector<double> fx, fy_a, fy_b, zeros;  // 3 * (nx + 1)
+    const double* below = nullptr;
+    int next_own = 0;
   };
 
-  void RunBlock(const Block& b, Scratch& s, double dt, bool energy);
+  void RunBlock(const Block& b, std::vector<Scratch>& s, double dt, bool energy);
+  void Row(int ply, int j, const Block& b, Scratch& s, double dt, bool energy);
   const double* BoundaryForce(int ply, int row) const;
 
   std::vector<PlyState>* plies_ = nullptr;
   std::vector<PlyPlan> plans_;
   std::vector<Block> blocks_;
-  std::vector<Scratch> scratch_;
+  std::vector<std::vector<Scratch>> scratch_;  // [block][ply of its group]
+  std::vector<BondedInterface>* interfaces_ = nullptr;
+  bool bond_both_directions_ = false;
 };
 
 }  // namespace laminate::solver::internal

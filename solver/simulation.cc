@@ -45,7 +45,9 @@ class SimulationImpl : public Simulation {
     // Four row blocks per thread: the threads take blocks as they come free,
     // which evens out a thread the host slows (measured: 1.71-1.81x at 2
     // threads with one block each, 1.86-1.94x with four; BENCHMARKS.md).
-    updater_.Init(&m_.plies, pool_.threads() == 1 ? 1 : 4 * pool_.threads());
+    updater_.Init(&m_.plies, &m_.interfaces, opt.merge_bonds_in_update,
+                  scene.model.bond_break_both_directions,
+                  pool_.threads() == 1 ? 1 : 4 * pool_.threads());
     if (opt.without_projectile) {
       m_.contact_plies.clear();
       m_.projectile.mass_kg = 0;
@@ -66,6 +68,13 @@ class SimulationImpl : public Simulation {
       }
     }
     contacts_.resize(m_.interfaces.size());
+    // Corrections since the last merge: this step's sphere push-out and the
+    // inter-ply pushes of the step before (the lists live as long as this).
+    correction_lists_.push_back(&contact_.corrections());
+    for (const auto& pc : contacts_) {
+      correction_lists_.push_back(&pc.applied());
+      ply_push_lists_.push_back(&pc.applied());
+    }
   }
 
   RunResult Run(Observer* observer) override;
@@ -88,7 +97,7 @@ class SimulationImpl : public Simulation {
   internal::SphereContact contact_;
   internal::BondStage bonds_;
   std::vector<internal::PlyContact> contacts_;
-  std::vector<const std::vector<internal::VelocityCorrection>*> correction_lists_;
+  std::vector<const std::vector<internal::VelocityCorrection>*> correction_lists_, ply_push_lists_;
   internal::LossTotals losses_;
   // First failure.
   double first_failure_t_ = -1, first_failure_defl_ = 0, first_x_ = 0, first_y_ = 0;
@@ -256,7 +265,12 @@ RunResult SimulationImpl::Run(Observer* observer) {
     contact_.BeforeStep(m_.plies, proj);
     for (size_t k = 0; k < m_.interfaces.size(); ++k)
       if (!m_.interfaces[k].debonded_nodes.empty()) contacts_[k].BeforeStep(m_.plies, m_.interfaces[k]);
-    // 1. Plies: element forces at t, free updates to t + dt.
+    // Pairs the sphere's search window or last step's inter-ply pushes may
+    // have touched when the merge is due are merged after the push-out.
+    for (auto& bi : m_.interfaces)
+      if (bi.has_bonds) bonds_.Defer(m_.plies, bi, contact_.windows(), ply_push_lists_);
+    // 1. Plies: element forces at t, free updates to t + dt; the bonded pairs
+    // of a fused interface are merged row by row as they move.
     updater_.Step(pool_, dt, energy);
     if (energy) sampler.OnForces(internal::SumForceTallies(m_.plies));  // at t
     // 2. Projectile free flight, 3. sphere push-out.
@@ -267,17 +281,11 @@ RunResult SimulationImpl::Run(Observer* observer) {
     impulse_acc += c.impulse_n_s;
     if (c.touching > 0) last_touch = step;
     block_impulse += std::abs(c.impulse_n_s);
-    // 4. Bonds, 5. inter-ply contact.
+    // 4. Bonds (the deferred pairs, see bonds.h), then 5. inter-ply contact.
+    for (auto& bi : m_.interfaces)
+      if (bi.has_bonds) bonds_.Apply(pool_, m_.plies, bi, correction_lists_);
     for (size_t k = 0; k < m_.interfaces.size(); ++k) {
       auto& bi = m_.interfaces[k];
-      if (bi.has_bonds) {
-        // Corrections since the last merge: this step's sphere push-out and
-        // the inter-ply pushes of the step before.
-        correction_lists_.clear();
-        correction_lists_.push_back(&contact_.corrections());
-        for (const auto& pc : contacts_) correction_lists_.push_back(&pc.applied());
-        bonds_.Apply(pool_, m_.plies, bi, correction_lists_);
-      }
       if (!bi.debonded_nodes.empty()) losses_.ply_contact_j += contacts_[k].Apply(m_.plies, bi, dt);
     }
     // 6. Failures flagged by this step's element pass.

@@ -29,6 +29,10 @@ struct SimulationOptions {
   // Flush subnormal numbers to zero on every thread of the run (MXCSR FTZ and
   // DAZ on x86; solver/flush_denormals.h). Off only to measure what it saves.
   bool flush_denormals = true;
+  // Merge bonded pairs row by row inside the ply update (solver/bonds.h).
+  // Off: one merge pass after the sphere push-out, the same bits; kept to
+  // test that and to measure what the fusion saves.
+  bool merge_bonds_in_update = true;
 };
 
 class Simulation {

@@ -54,11 +54,13 @@ void SphereContact::GrowIfNeeded(const PlyState& p, Window& w, const ProjectileS
 }
 
 void SphereContact::BeforeStep(std::vector<PlyState>& plies, const ProjectileState& proj) {
+  search_.clear();
   for (Window& w : windows_) {
     PlyState& p = plies[w.ply];
     GrowIfNeeded(p, w, proj);
     const int i0 = std::max(0, w.i_centre - w.half), i1 = std::min(p.nx - 1, w.i_centre + w.half);
     const int j0 = std::max(0, w.j_centre - w.half), j1 = std::min(p.ny - 1, w.j_centre + w.half);
+    search_.push_back({w.ply, i0, i1, j0, j1});
     for (int j = j0; j <= j1; ++j) {
       for (int n = j * p.nx + i0; n <= j * p.nx + i1; ++n) {
         p.prev_vx[n] = p.vx[n], p.prev_vy[n] = p.vy[n], p.prev_vz[n] = p.vz[n];

@@ -42,6 +42,8 @@ class SphereContact {
   // Push-out of every ply, then the projectile's velocity correction.
   ContactStepResult Apply(std::vector<PlyState>& plies, ProjectileState& proj, double dt_s);
   int WindowNodes() const;
+  // The nodes the next Apply() may correct, as of the last BeforeStep().
+  const std::vector<SearchWindow>& windows() const { return search_; }
   // The corrections of the last Apply().
   const std::vector<VelocityCorrection>& corrections() const { return corrections_; }
 
@@ -54,6 +56,7 @@ class SphereContact {
   void GrowIfNeeded(const PlyState& p, Window& w, const ProjectileState& proj);
 
   std::vector<Window> windows_;
+  std::vector<SearchWindow> search_;
   std::vector<VelocityCorrection> corrections_;
 };
 

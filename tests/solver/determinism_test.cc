@@ -116,5 +116,36 @@ TEST(DeterminismTest, FlushingSubnormalsChangesNoResult) {
   }
 }
 
+// Bonded pairs are merged row by row inside the ply update, with the pairs
+// the sphere or an inter-ply push may touch deferred to after the push-out
+// (solver/bonds.h). Claimed: the same bits as one merge pass after the
+// push-out. Checked on the published laminate and on a three-ply stack (two
+// bonded interfaces in one group), with debonding, inter-ply contact and
+// failures, at 1 and 2 threads.
+TEST(DeterminismTest, MergingBondsInTheUpdateChangesNoResult) {
+  Scene two = PublishedScene(150.0);
+  two.controls.end_time_s = 150e-6;
+  two.controls.snapshot_times_s = {100e-6};
+  Scene three = two;  // thicker: faster, so that it fails within the time
+  three.projectile.velocity_m_s = 300.0;
+  three.plies.push_back(three.plies[0]);
+  three.interfaces.push_back(three.interfaces[0]);
+  for (const Scene* s : {&two, &three}) {
+    for (int threads : {1, 2}) {
+      SimulationOptions o;
+      o.threads = threads;
+      o.merge_bonds_in_update = false;
+      const RunResult pass = testing::RunScene(*s, o);
+      o.merge_bonds_in_update = true;
+      const RunResult fused = testing::RunScene(*s, o);
+      EXPECT_GT(fused.summary.failed_elements, 0);
+      EXPECT_GT(fused.summary.delaminated_area_m2, 0);
+      EXPECT_GT(fused.summary.ledger.ply_contact_lost_j, 0) << "no inter-ply contact to test";
+      ExpectSameResult(pass, fused, std::to_string(s->plies.size()) + " plies, merged in the update vs one pass, " +
+                                        std::to_string(threads) + " threads");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace laminate::solver

@@ -39,6 +39,35 @@ PairArrays Arrays(PlyState& a, PlyState& b) {
           b.x.data(), b.y.data(), b.z.data(), b.vx.data(), b.vy.data(), b.vz.data()};
 }
 
+// Whether pair n's separation breaks its bond (eq. 8), were it bonded.
+[[gnu::always_inline]] inline bool Opens(const PairArrays& p, int n, bool both, double d2max) {
+  const double dx = p.bx[n] - p.ax[n], dy = p.by[n] - p.ay[n], dz = p.bz[n] - p.az[n];
+  return ((dz > 0.0) | both) & (dx * dx + dy * dy + dz * dz > d2max);
+}
+
+// Every pair of [n0, n1) merged (all bonded, none breaking: the common row),
+// without selects. kHalf: both weights are 1/2 (equal masses), not loaded.
+template <bool kHalf>
+void MergeAll(const PairArrays& p, const double* __restrict wa, const double* __restrict wb,
+              int n0, int n1) {
+#pragma GCC ivdep
+  for (int n = n0; n < n1; ++n) {
+    const double ca = kHalf ? 0.5 : wa[n], cb = kHalf ? 0.5 : wb[n];
+    const double x = ca * p.ax[n] + cb * p.bx[n];
+    const double y = ca * p.ay[n] + cb * p.by[n];
+    const double z = ca * p.az[n] + cb * p.bz[n];
+    const double vx = ca * p.avx[n] + cb * p.bvx[n];
+    const double vy = ca * p.avy[n] + cb * p.bvy[n];
+    const double vz = ca * p.avz[n] + cb * p.bvz[n];
+    p.ax[n] = x, p.bx[n] = x;
+    p.ay[n] = y, p.by[n] = y;
+    p.az[n] = z, p.bz[n] = z;
+    p.avx[n] = vx, p.bvx[n] = vx;
+    p.avy[n] = vy, p.bvy[n] = vy;
+    p.avz[n] = vz, p.bvz[n] = vz;
+  }
+}
+
 // Pair n, if `is_bonded`: broken (eq. 8; the nodes left as they are) or merged
 // at the mass-weighted mean (returns true). Branch-free, so that the row loop
 // vectorises: every pair is merged or kept by a select. The row pass and the
@@ -46,8 +75,7 @@ PairArrays Arrays(PlyState& a, PlyState& b) {
 [[gnu::always_inline]] inline bool MergeOrBreak(const PairArrays& p, const double* __restrict wa,
                                                 const double* __restrict wb, int n, bool is_bonded,
                                                 bool both, double d2max) {
-  const double dx = p.bx[n] - p.ax[n], dy = p.by[n] - p.ay[n], dz = p.bz[n] - p.az[n];
-  const bool breaks = is_bonded & ((dz > 0.0) | both) & (dx * dx + dy * dy + dz * dz > d2max);
+  const bool breaks = is_bonded & Opens(p, n, both, d2max);
   const bool merge = is_bonded & !breaks;
   const double ca = wa[n], cb = wb[n];
   const double x = ca * p.ax[n] + cb * p.bx[n];
@@ -72,10 +100,12 @@ void EnsureMergeWeights(const PlyState& a, const PlyState& b, BondedInterface& b
   // The same two divisions the merge did per step: the same bits.
   bi.merge_wa.resize(pairs);
   bi.merge_wb.resize(pairs);
+  bi.merge_weights_half = true;
   for (size_t n = 0; n < pairs; ++n) {
     const double w = a.mass[n] + b.mass[n];
     bi.merge_wa[n] = a.mass[n] / w;
     bi.merge_wb[n] = b.mass[n] / w;
+    bi.merge_weights_half &= bi.merge_wa[n] == 0.5 && bi.merge_wb[n] == 0.5;
   }
 }
 
@@ -87,8 +117,21 @@ void MergeBondedRow(PlyState& a, PlyState& b, BondedInterface& bi, bool both_dir
   const double* __restrict wa = bi.merge_wa.data();
   const double* __restrict wb = bi.merge_wb.data();
   double* __restrict bonded = bi.bonded.data();
-  int broke = 0;
   const int n0 = j * a.nx, n1 = n0 + a.nx;
+  // Most rows are bonded throughout and open nowhere: checked first (cheap),
+  // then merged without selects. The same arithmetic, so the same bits.
+  int whole = 1;
+#pragma GCC ivdep
+  for (int n = n0; n < n1; ++n)
+    whole &= static_cast<int>(bonded[n] == 1.0) & static_cast<int>(!Opens(p, n, both_directions, d2max));
+  if (whole) {
+    if (bi.merge_weights_half)
+      MergeAll<true>(p, wa, wb, n0, n1);
+    else
+      MergeAll<false>(p, wa, wb, n0, n1);
+    return;
+  }
+  int broke = 0;
 #pragma GCC ivdep
   for (int n = n0; n < n1; ++n) {
     const double state = bonded[n];

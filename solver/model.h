@@ -118,6 +118,7 @@ struct BondedInterface {
   // constant, so computed once (BondStage) instead of two divisions per pair
   // per step.
   std::vector<double> merge_wa, merge_wb;
+  bool merge_weights_half = false;  // every weight is 1/2 (equal masses)
   double merge_lost_j = 0;              // modelled part, so far
   std::vector<uint8_t> row_new_debond;
   std::vector<int32_t> debonded_nodes;  // debonded (or never bonded) distal nodes

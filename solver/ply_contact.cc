@@ -120,13 +120,18 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
       // In-plane coordinates of O's projection: solve [e1 e2] (a, b) = rel_t.
       // Tested first: most faces fail it, and they then skip the normal's
       // square root and divisions (the same decisions and bits either way).
+      // Only the signs of a and b matter; det > 0, so those of the
+      // numerators, without dividing (the same decisions: a quotient that
+      // rounds to -0 would need |numerator| < det * DBL_MIN, and det, of
+      // order L^4, is far below 1 m^4, while a smaller numerator is a
+      // subnormal, flushed to 0 by the run).
       const double g11 = Dot(e1, e1), g12 = Dot(e1, e2), g22 = Dot(e2, e2);
       const double r1 = Dot(rel, e1), r2 = Dot(rel, e2);
       const double det = g11 * g22 - g12 * g12;
       if (det <= 0.0) continue;
-      const double alpha = (r1 * g22 - r2 * g12) / det;
-      const double beta = (r2 * g11 - r1 * g12) / det;
-      if (alpha < 0.0 || beta < 0.0) continue;
+      const double alpha_det = r1 * g22 - r2 * g12;
+      const double beta_det = r2 * g11 - r1 * g12;
+      if (alpha_det < 0.0 || beta_det < 0.0) continue;
       // Neighbours run counter-clockwise in the grid, so -(e1 x e2) is the
       // normal towards the impact side (-z) on every face, also on a folded or
       // steep sheet where the sign of n.z would say nothing.

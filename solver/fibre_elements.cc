@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace laminate::solver::internal {
@@ -25,19 +27,22 @@ inline double EnergyDensity(double modulus, const ZenerParams& z, double eps, do
   }
 }
 
-// Sum in a fixed order: four interleaved partial sums (they vectorise as one
-// 4-lane add), then the tail. The same n always gives the same bits.
+// Sum in a fixed order: four interleaved partial sums (lane i of a 4-lane
+// vector adds v[k + i]), then the tail. The same n always gives the same bits.
+// Written with GCC's vector type: GCC does not vectorise the four scalar
+// chains by itself (they cost 19 % of the element kernels' instructions).
 inline double SumRow(const double* __restrict v, int n) {
-  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  typedef double Lanes __attribute__((vector_size(32)));
+  Lanes s = {0.0, 0.0, 0.0, 0.0};
   int k = 0;
   for (; k + 4 <= n; k += 4) {
-    s0 += v[k];
-    s1 += v[k + 1];
-    s2 += v[k + 2];
-    s3 += v[k + 3];
+    Lanes x;
+    std::memcpy(&x, v + k, sizeof x);
+    s += x;
   }
+  double s0 = s[0];
   for (; k < n; ++k) s0 += v[k];
-  return (s0 + s1) + (s2 + s3);
+  return (s0 + s[1]) + (s[2] + s[3]);
 }
 
 // One copy of each kernel (noinline): the same row computed on any thread, in
@@ -70,12 +75,13 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
   // Per-element tallies go to row scratch first and are summed after the
   // loop in a fixed order: a floating-point reduction inside the loop would
   // stop it vectorising (GCC will not reorder the sum without -ffast-math).
+  // The failure test is an integer OR, which vectorises as it is.
   thread_local std::vector<double> scratch;
-  if (scratch.size() < 4 * static_cast<size_t>(n)) scratch.resize(4 * static_cast<size_t>(n));
+  if (scratch.size() < 3 * static_cast<size_t>(n)) scratch.resize(3 * static_cast<size_t>(n));
+  int64_t over = 0;  // 64-bit lanes, as the doubles: no packing
   double* __restrict t_diss = scratch.data();
   double* __restrict t_stored = t_diss + n;
   double* __restrict t_art = t_stored + n;
-  double* __restrict t_over = t_art + n;
   // Every array is distinct (restrict on locals is not enough for GCC to drop
   // its run-time alias checks, and with more than ten it does not vectorise).
 #pragma GCC ivdep
@@ -126,18 +132,16 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
     fz[k] = -t_over_len * dz;
     if constexpr (kFail) {
       const double limit = kScatter ? strength[k] : uniform_strength;
-      t_over[k] = (sigma > limit) & (f > 0.0) ? 1.0 : 0.0;
+      over |= static_cast<int64_t>(sigma > limit) & static_cast<int64_t>(f > 0.0);
     }
   }
   constexpr bool kZener = kKind != Kind::kElastic;
   if constexpr (kZener) set.rows.dissipated_j[row] += SumRow(t_diss, n);
-  double over = 0.0;
-  if constexpr (kFail) over = SumRow(t_over, n);
   if constexpr (kViscous) set.rows.artificial_j[row] += SumRow(t_art, n);
   if constexpr (kEnergy) set.rows.stored_j[row] = SumRow(t_stored, n);
 
   if constexpr (kFail) {
-    if (over > 0.0) {  // rare: find the elements and flag them failed
+    if (over) {  // rare: find the elements and flag them failed
       for (int k = 0; k < n; ++k) {
         const double dx = p.bx[k] - p.ax[k], dy = p.by[k] - p.ay[k], dz = p.bz[k] - p.az[k];
         const double eps = std::sqrt(dx * dx + dy * dy + dz * dz) * inv_l0 - 1.0;

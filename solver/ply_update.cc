@@ -105,8 +105,10 @@ void PlyUpdater::Init(std::vector<PlyState>* plies, std::vector<BondedInterface>
     while (k1 < plies->size() && joined[k1 - 1]) ++k1;
     const int group = static_cast<int>(k1 - k0);
     const int ny = (*plies)[k0].ny;
-    // As many blocks per group as its plies would have had on their own, and
-    // at least 8 rows a block: thin blocks cost more in pre-pass than they gain.
+    // As many blocks per group as its plies would have had on their own (the
+    // threads take blocks as they come free, which evens out a thread the host
+    // slows), and at least 8 rows a block: thin blocks cost more in pre-pass
+    // than they gain.
     const int wanted = blocks_per_ply == 1 ? 1 : blocks_per_ply * group;
     const int nb = std::max(1, std::min(wanted, ny / 8));
     for (int b = 0; b < nb; ++b) {
@@ -121,6 +123,10 @@ void PlyUpdater::Init(std::vector<PlyState>* plies, std::vector<BondedInterface>
     }
     k0 = k1;
   }
+  boundary_.clear();
+  for (size_t k = 0; k < plans_.size(); ++k)
+    for (size_t b = 0; b < plans_[k].boundary_rows.size(); ++b)
+      boundary_.push_back({static_cast<int>(k), static_cast<int>(b)});
   scratch_.assign(blocks_.size(), {});
   for (size_t i = 0; i < blocks_.size(); ++i) {
     scratch_[i].resize(blocks_[i].plies);
@@ -183,10 +189,13 @@ void PlyUpdater::RunBlock(const Block& b, std::vector<Scratch>& s, double dt, bo
 
 void PlyUpdater::Step(ThreadPool& pool, double dt, bool energy) {
   // Pre-pass: y-elements between blocks, from positions no block has moved.
-  for (size_t k = 0; k < plans_.size(); ++k) {
-    PlyPlan& plan = plans_[k];
-    for (size_t b = 0; b < plan.boundary_rows.size(); ++b)
+  // Each row alone, so over the pool (the same bits on any thread).
+  if (!boundary_.empty()) {
+    pool.ParallelFor(static_cast<int>(boundary_.size()), [&](int i) {
+      const auto [k, b] = boundary_[i];
+      PlyPlan& plan = plans_[k];
       YRow((*plies_)[k], plan.boundary_rows[b], plan.y_fn[energy], dt, plan.boundary_force[b].data());
+    });
   }
   pool.ParallelFor(static_cast<int>(blocks_.size()),
                    [&](int i) { RunBlock(blocks_[i], scratch_[i], dt, energy); });

@@ -11,6 +11,7 @@
 #ifndef LAMINATE_SOLVER_PLY_UPDATE_H_
 #define LAMINATE_SOLVER_PLY_UPDATE_H_
 
+#include <utility>
 #include <vector>
 
 #include "solver/fibre_elements.h"
@@ -57,6 +58,7 @@ class PlyUpdater {
   std::vector<PlyPlan> plans_;
   std::vector<Block> blocks_;
   std::vector<std::vector<Scratch>> scratch_;  // [block][ply of its group]
+  std::vector<std::pair<int, int>> boundary_;   // (ply, boundary index) of every pre-pass row
   std::vector<BondedInterface>* interfaces_ = nullptr;
   bool bond_both_directions_ = false;
 };

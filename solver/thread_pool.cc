@@ -42,7 +42,9 @@ void ThreadPool::Drain(uint32_t call) {
     uint64_t t = ticket_.load(std::memory_order_acquire);
     if (static_cast<uint32_t>(t >> 32) != call) return;  // a later call: not ours
     const int item = static_cast<int>(t & 0xffffffffu);
-    if (item >= count_.load(std::memory_order_relaxed)) return;
+    const uint64_t cc = call_count_.load(std::memory_order_acquire);
+    if (static_cast<uint32_t>(cc >> 32) != call) return;  // the next call has begun
+    if (item >= static_cast<int>(cc & 0xffffffffu)) return;
     if (!ticket_.compare_exchange_weak(t, t + 1, std::memory_order_acq_rel,
                                        std::memory_order_acquire))
       continue;
@@ -58,7 +60,8 @@ void ThreadPool::ParallelFor(int count, const std::function<void(int)>& fn) {
   }
   const uint32_t call = call_.load(std::memory_order_relaxed) + 1;
   fn_.store(&fn, std::memory_order_relaxed);
-  count_.store(count, std::memory_order_relaxed);
+  call_count_.store(static_cast<uint64_t>(call) << 32 | static_cast<uint32_t>(count),
+                    std::memory_order_release);
   done_.store(0, std::memory_order_relaxed);
   ticket_.store(static_cast<uint64_t>(call) << 32, std::memory_order_release);
   call_.store(call, std::memory_order_seq_cst);

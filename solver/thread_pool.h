@@ -44,7 +44,11 @@ class ThreadPool {
   // Written by the caller before the ticket is published (atomics only so
   // that a late worker's read, which it then discards, is not a data race).
   std::atomic<const std::function<void(int)>*> fn_{nullptr};
-  std::atomic<int> count_{0};
+  // The current call's number (high 32 bits) and item count (low 32): read
+  // as one, so that a worker still draining the previous call never takes
+  // the next call's larger count for its own (it used to, and could then run
+  // an item twice or one past the end).
+  std::atomic<uint64_t> call_count_{0};
   std::atomic<uint64_t> ticket_{0};
   std::atomic<int> done_{0};
   std::atomic<uint32_t> call_{0};  // wakes the workers

@@ -3,25 +3,15 @@
 // calls follow each other. Cost: ~0.4 s release, ~2 s TSan (400 000 calls,
 // up to 8 threads: oversubscribed on purpose).
 //
-// KNOWN BUG (solver/thread_pool.cc): a worker that finishes the last item of
-// a call does done_.fetch_add and then next_.fetch_add. Between the two the
-// caller can see done_ == count, return, and start the next call (writing
-// fn_ and count_, resetting next_ = 0, bumping generation_). The straggler's
-// next_.fetch_add then takes item 0 of the NEW call without having
-// synchronised on generation_, and runs it with whatever fn_ it reads: the
-// new one (a data race on fn_, count_) or the old one (a std::function that
-// may be destroyed: a call through a dangling pointer). Its done_.fetch_add
-// counts for the new call, so the caller returns with an item never run by
-// its own function. ThreadSanitizer reports the races on fn_/count_ in
-// ParallelFor/WorkerLoop and, in DeterminismTest, a SEGV (pc = 0) in a
-// worker. In the x86 Release build the straggler happens to reload fn_ and
-// count_ after its lock xadd and so runs the new call's function: this test
-// passes there, and FAILS under -DLAMINATE_SANITIZE=thread (10 race reports,
-// exit code 66). The stores of fn_/count_ are plain and next_/done_ are
-// relaxed, so nothing stops a compiler from making next_ = 0 visible before
-// fn_: then the straggler calls the previous, destroyed std::function. Fix: per-call generation tagging of items (e.g. pack the
-// generation into next_), or have workers acknowledge the generation before
-// the caller may reuse the pool.
+// Two faults this file has caught, both in the hand-off between calls:
+// - a worker finishing the last item of a call could take item 0 of the next
+//   call before it had synchronised on it (fixed: items are claimed from a
+//   ticket that carries the call's number);
+// - a worker still draining a call could read the next call's item count
+//   and, if that was larger, claim one more item of its own exhausted call:
+//   an item run twice, or one past the end of the call (fixed: the count is
+//   read together with the call's number). The second test alternates a
+//   short and a long call to provoke it.
 #include "solver/thread_pool.h"
 
 #include <array>
@@ -61,6 +51,32 @@ TEST(ThreadPoolTest, EveryItemRunsOnceWithItsOwnFunction) {
               calls_done, wrong);
   EXPECT_EQ(wrong, 0) << "ParallelFor ran items with another call's function (see the comment "
                          "at the top of this file)";
+}
+
+TEST(ThreadPoolTest, ALongCallAfterAShortOneRunsEachItemOnce) {
+  constexpr int kShort = 2, kLong = 33;
+  struct Call {
+    std::array<std::atomic<int>, kLong + 1> hits{};  // one spare: an item past the end
+    std::function<void(int)> fn;
+  };
+  int wrong = 0, calls_done = 0;
+  for (int threads : {2, 3, 8}) {
+    ThreadPool pool(threads);
+    std::deque<Call> calls;
+    for (int n = 0; n < 60000; ++n) {
+      Call& c = calls.emplace_back();
+      c.fn = [&c](int i) { c.hits[i].fetch_add(1, std::memory_order_relaxed); };
+      pool.ParallelFor(n % 2 == 0 ? kShort : kLong, c.fn);
+      ++calls_done;
+    }
+    for (size_t n = 0; n < calls.size(); ++n) {
+      const int count = n % 2 == 0 ? kShort : kLong;
+      for (int i = 0; i <= kLong; ++i)
+        if (calls[n].hits[i].load() != (i < count ? 1 : 0)) ++wrong;
+    }
+  }
+  std::printf("[thread_pool] %d alternating calls, %d items not run exactly once\n", calls_done, wrong);
+  EXPECT_EQ(wrong, 0);
 }
 
 }  // namespace

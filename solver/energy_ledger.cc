@@ -22,33 +22,60 @@ ForceTotals SumForceTallies(const std::vector<PlyState>& plies) {
   return f;
 }
 
-double StoredEnergyAt(const std::vector<PlyState>& plies, double back) {
-  double u = 0;
-  for (const PlyState& p : plies) {
-    for (const ElementSet* s : {&p.ex, &p.ey}) {
-      const double vol = s->area_m2 * s->rest_length_m;
-      for (int j = 0; j < s->nj; ++j) {
-        for (int i = 0; i < s->ni; ++i) {
-          const int e = j * s->ni + i;
-          if (s->factor[e] == 0.0) continue;
-          const int a = j * p.nx + i;
-          const int b = s->along_x ? a + 1 : a + p.nx;
-          const double dx = p.x[b] - p.x[a] - back * (p.vx[b] - p.vx[a]);
-          const double dy = p.y[b] - p.y[a] - back * (p.vy[b] - p.vy[a]);
-          const double dz = p.z[b] - p.z[a] - back * (p.vz[b] - p.vz[a]);
-          const double eps = std::sqrt(dx * dx + dy * dy + dz * dz) / s->rest_length_m - 1.0;
-          double w;
-          if (s->law == ElementLaw::kZener) {
-            w = ZenerEnergyDensity(s->zener, eps, s->eps2[e]);
-          } else {
-            const double ep = std::max(eps, 0.0);
-            w = 0.5 * s->modulus_pa * ep * ep;
-          }
-          u += vol * s->factor[e] * w;
-        }
-      }
+double StoredEnergyAt(const std::vector<PlyState>& plies, double back, ThreadPool* pool,
+                      std::vector<double>* rows) {
+  // Work items: (ply, element set, chunk of rows); the row sums land at the
+  // row's place in `rows` whichever thread computed them.
+  std::vector<const ElementSet*> sets;
+  std::vector<int> ply_of, first_row;
+  size_t total = 0;
+  for (size_t k = 0; k < plies.size(); ++k) {
+    for (const ElementSet* s : {&plies[k].ex, &plies[k].ey}) {
+      sets.push_back(s);
+      ply_of.push_back(static_cast<int>(k));
+      first_row.push_back(static_cast<int>(total));
+      total += s->nj;
     }
   }
+  rows->resize(total);
+  const int chunks = pool != nullptr ? pool->threads() : 1;
+  auto chunk = [&](int item) {
+    const ElementSet* s = sets[item / chunks];
+    const PlyState& p = plies[ply_of[item / chunks]];
+    double* out = rows->data() + first_row[item / chunks];
+    const int c = item % chunks;
+    const double vol = s->area_m2 * s->rest_length_m;
+    for (int j = s->nj * c / chunks; j < s->nj * (c + 1) / chunks; ++j) {
+      double u = 0;
+      for (int i = 0; i < s->ni; ++i) {
+        const int e = j * s->ni + i;
+        if (s->factor[e] == 0.0) continue;
+        const int a = j * p.nx + i;
+        const int b = s->along_x ? a + 1 : a + p.nx;
+        const double dx = p.x[b] - p.x[a] - back * (p.vx[b] - p.vx[a]);
+        const double dy = p.y[b] - p.y[a] - back * (p.vy[b] - p.vy[a]);
+        const double dz = p.z[b] - p.z[a] - back * (p.vz[b] - p.vz[a]);
+        const double eps = std::sqrt(dx * dx + dy * dy + dz * dz) / s->rest_length_m - 1.0;
+        double w;
+        if (s->law == ElementLaw::kZener) {
+          w = ZenerEnergyDensity(s->zener, eps, s->eps2[e]);
+        } else {
+          const double ep = std::max(eps, 0.0);
+          w = 0.5 * s->modulus_pa * ep * ep;
+        }
+        u += vol * s->factor[e] * w;
+      }
+      out[j] = u;
+    }
+  };
+  const int items = static_cast<int>(sets.size()) * chunks;
+  if (pool != nullptr) {
+    pool->ParallelFor(items, chunk);
+  } else {
+    for (int i = 0; i < items; ++i) chunk(i);
+  }
+  double u = 0;
+  for (double v : *rows) u += v;
   return u;
 }
 
@@ -160,7 +187,7 @@ LedgerRow LedgerSampler::Finish() {
   return r;
 }
 
-LedgerRow LedgerSampler::Direct(const std::vector<PlyState>& plies,
+LedgerRow LedgerSampler::Direct(ThreadPool& pool, const std::vector<PlyState>& plies,
                                 const std::vector<BondedInterface>& interfaces,
                                 const ProjectileState& proj, const LossTotals& losses,
                                 double dt) {
@@ -170,9 +197,10 @@ LedgerRow LedgerSampler::Direct(const std::vector<PlyState>& plies,
   r.projectile_kinetic_j = proj.prescribed ? losses.projectile_initial_j
                                            : 0.5 * proj.mass_kg * proj.vz_m_s * proj.vz_m_s;
   std::vector<double> rows;
-  r.target_kinetic_j = TargetKinetic(plies, nullptr, &rows);
+  r.target_kinetic_j = TargetKinetic(plies, &pool, &rows);
   const ForceTotals f = SumForceTallies(plies);
-  r.elastic_j = 0.5 * (StoredEnergyAt(plies, dt) + StoredEnergyAt(plies, 0.0));
+  r.elastic_j =
+      0.5 * (StoredEnergyAt(plies, dt, &pool, &rows) + StoredEnergyAt(plies, 0.0, &pool, &rows));
   r.viscous_j = f.viscous_j;
   r.artificial_j = f.artificial_j;
   r.released_j = f.released_j;

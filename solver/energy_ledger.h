@@ -36,8 +36,13 @@ struct ForceTotals {
 ForceTotals SumForceTallies(const std::vector<PlyState>& plies);
 // Stored energy evaluated directly from the current positions, shifted back
 // by `back_s` along the half-step velocities (u - v back_s: the positions of
-// the step before when back_s = dt), with the current element states.
-double StoredEnergyAt(const std::vector<PlyState>& plies, double back_s);
+// the step before when back_s = dt), with the current element states. Summed
+// per element row, then over the rows in a fixed order (the same bits for any
+// thread count); with a pool, the rows are split over its threads (serial, it
+// was 3 % of a 100-step run of a 2 M-node target at 2 threads). `rows` is
+// scratch.
+double StoredEnergyAt(const std::vector<PlyState>& plies, double back_s, ThreadPool* pool,
+                      std::vector<double>* rows);
 // Target kinetic energy, summed per node row and then over the rows in a fixed
 // order, so the sum has the same bits for any thread count. With a pool the
 // rows are split over its threads (at 1e6 nodes a serial pass at every sample
@@ -77,7 +82,7 @@ class LedgerSampler {
   // Pairs the last half-step kinetic energy with the mean stored energy of the
   // last two steps, like every sampled row (u_n = u_n+1 - v dt exactly, also
   // across the kinematic corrections, whose du = dv dt).
-  static LedgerRow Direct(const std::vector<PlyState>& plies,
+  static LedgerRow Direct(ThreadPool& pool, const std::vector<PlyState>& plies,
                           const std::vector<BondedInterface>& interfaces,
                           const ProjectileState& proj, const LossTotals& losses, double dt_s);
 

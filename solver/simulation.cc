@@ -394,7 +394,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
   // directly (kinetic at the last half step, stored energy at t_end).
   const double t_end = step * dt;
   internal::LedgerRow fin =
-      internal::LedgerSampler::Direct(m_.plies, m_.interfaces, proj, losses_, dt);
+      internal::LedgerSampler::Direct(pool_, m_.plies, m_.interfaces, proj, losses_, dt);
   record(fin, t_end, kinematics_now());
   TimeSeries series = std::move(recorder).Finish();
   series.values.insert(series.values.end(), row.begin(), row.end());

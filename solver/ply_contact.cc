@@ -48,6 +48,13 @@ void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface&
   PlyState& up = plies[bi.upper];
   PlyState& lo = plies[bi.upper + 1];
   active_.clear();
+  // Each node's velocity is kept once a step, however many candidates' 3 x 3
+  // neighbourhoods hold it (they overlap: most of the cost, before).
+  if (kept_.size() != static_cast<size_t>(up.nodes())) kept_.assign(up.nodes(), 0);
+  if (++stamp_ == 0) {  // wrapped: start the stamps afresh
+    std::fill(kept_.begin(), kept_.end(), 0);
+    stamp_ = 1;
+  }
   // A node more than `gap` behind the upper ply cannot cross it in one step
   // unless the two approach faster than gap/dt (0.25 mm in 56 ns: 4.5 km/s).
   const double gap = 0.25 * up.element_length_m;
@@ -65,6 +72,8 @@ void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface&
         const int ii = i + di, jj = j + dj;
         if (ii < 0 || jj < 0 || ii >= up.nx || jj >= up.ny) continue;
         const int q = jj * up.nx + ii;
+        if (kept_[q] == stamp_) continue;
+        kept_[q] = stamp_;
         up.prev_vx[q] = up.vx[q], up.prev_vy[q] = up.vy[q], up.prev_vz[q] = up.vz[q];
         // A bonded P moves with its partner in the distal ply.
         lo.prev_vx[q] = lo.vx[q], lo.prev_vy[q] = lo.vy[q], lo.prev_vz[q] = lo.vz[q];
@@ -111,12 +120,22 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
     double os = 0.0;
     Vec nrm{0, 0, 0};
     bool found = false;
+    // The four edges P -> A_k, each shared by two faces: their vectors,
+    // squared lengths and products with PO once (the same values either way).
+    Vec edge[4];
+    double edge2[4], rel_edge[4];
+    bool has[4];
     for (int k = 0; k < 4; ++k) {
-      Vec an, am;
+      Vec a{0.0, 0.0, 0.0};
+      has[k] = Neighbour(up, i + di[k], j + dj[k], &a);
+      edge[k] = Sub(a, pp);
+      edge2[k] = Dot(edge[k], edge[k]);
+      rel_edge[k] = Dot(rel, edge[k]);
+    }
+    for (int k = 0; k < 4; ++k) {
       const int k2 = (k + 1) % 4;
-      if (!Neighbour(up, i + di[k], j + dj[k], &an) || !Neighbour(up, i + di[k2], j + dj[k2], &am))
-        continue;
-      const Vec e1 = Sub(an, pp), e2 = Sub(am, pp);
+      if (!has[k] || !has[k2]) continue;
+      const Vec e1 = edge[k], e2 = edge[k2];
       // In-plane coordinates of O's projection: solve [e1 e2] (a, b) = rel_t.
       // Tested first: most faces fail it, and they then skip the normal's
       // square root and divisions (the same decisions and bits either way).
@@ -125,8 +144,8 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
       // rounds to -0 would need |numerator| < det * DBL_MIN, and det, of
       // order L^4, is far below 1 m^4, while a smaller numerator is a
       // subnormal, flushed to 0 by the run).
-      const double g11 = Dot(e1, e1), g12 = Dot(e1, e2), g22 = Dot(e2, e2);
-      const double r1 = Dot(rel, e1), r2 = Dot(rel, e2);
+      const double g11 = edge2[k], g12 = Dot(e1, e2), g22 = edge2[k2];
+      const double r1 = rel_edge[k], r2 = rel_edge[k2];
       const double det = g11 * g22 - g12 * g12;
       if (det <= 0.0) continue;
       const double alpha_det = r1 * g22 - r2 * g12;

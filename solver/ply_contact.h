@@ -18,6 +18,7 @@
 #ifndef LAMINATE_SOLVER_PLY_CONTACT_H_
 #define LAMINATE_SOLVER_PLY_CONTACT_H_
 
+#include <cstdint>
 #include <vector>
 
 #include "solver/model.h"
@@ -42,6 +43,9 @@ class PlyContact {
   std::vector<Correction> corrections_;
   std::vector<VelocityCorrection> applied_;
   std::vector<int32_t> active_;  // debonded nodes that may touch this step
+  // Per grid node: the BeforeStep (stamp_) that last kept its velocities.
+  std::vector<uint32_t> kept_;
+  uint32_t stamp_ = 0;
 };
 
 }  // namespace laminate::solver::internal

@@ -6,17 +6,17 @@
 
 namespace laminate::solver::internal {
 
-bool BondStage::Breaks(const PlyState& a, const PlyState& b, const BondedInterface& bi,
-                       int n) const {
-  const double dx = b.x[n] - a.x[n], dy = b.y[n] - a.y[n], dz = b.z[n] - a.z[n];
-  // delta is the same for every node: a node on a symmetry plane has half the
-  // bond area and half the mass.
-  const double delta = bi.delta_debond_m;
-  const bool opening = dz > 0.0;
-  return (opening || both_directions_) && dx * dx + dy * dy + dz * dz > delta * delta;
-}
-
 namespace {
+
+// Eq. (8): a separation (dx, dy, dz) of the distal node from its partner
+// breaks the bond when it exceeds delta (d2max = delta^2), and only when the
+// distal node moves away (dz > 0) unless both directions count. delta is the
+// same for every node: a node on a symmetry plane has half the bond area and
+// half the mass. Bitwise operators: the row loops vectorise.
+[[gnu::always_inline]] inline bool SeparationBreaks(double dx, double dy, double dz, bool both,
+                                                    double d2max) {
+  return ((dz > 0.0) | both) & (dx * dx + dy * dy + dz * dz > d2max);
+}
 
 // The twelve arrays of a bonded pair's two nodes.
 struct PairArrays {
@@ -41,8 +41,17 @@ PairArrays Arrays(PlyState& a, PlyState& b) {
 
 // Whether pair n's separation breaks its bond (eq. 8), were it bonded.
 [[gnu::always_inline]] inline bool Opens(const PairArrays& p, int n, bool both, double d2max) {
-  const double dx = p.bx[n] - p.ax[n], dy = p.by[n] - p.ay[n], dz = p.bz[n] - p.az[n];
-  return ((dz > 0.0) | both) & (dx * dx + dy * dy + dz * dz > d2max);
+  return SeparationBreaks(p.bx[n] - p.ax[n], p.by[n] - p.ay[n], p.bz[n] - p.az[n], both, d2max);
+}
+
+// Pair n's mass-weighted mean position and velocity (weights ca, cb).
+struct PairMean {
+  double x, y, z, vx, vy, vz;
+};
+[[gnu::always_inline]] inline PairMean Mean(const PairArrays& p, double ca, double cb, int n) {
+  return {ca * p.ax[n] + cb * p.bx[n],   ca * p.ay[n] + cb * p.by[n],
+          ca * p.az[n] + cb * p.bz[n],   ca * p.avx[n] + cb * p.bvx[n],
+          ca * p.avy[n] + cb * p.bvy[n], ca * p.avz[n] + cb * p.bvz[n]};
 }
 
 // Every pair of [n0, n1) merged (all bonded, none breaking: the common row),
@@ -52,19 +61,13 @@ void MergeAll(const PairArrays& p, const double* __restrict wa, const double* __
               int n0, int n1) {
 #pragma GCC ivdep
   for (int n = n0; n < n1; ++n) {
-    const double ca = kHalf ? 0.5 : wa[n], cb = kHalf ? 0.5 : wb[n];
-    const double x = ca * p.ax[n] + cb * p.bx[n];
-    const double y = ca * p.ay[n] + cb * p.by[n];
-    const double z = ca * p.az[n] + cb * p.bz[n];
-    const double vx = ca * p.avx[n] + cb * p.bvx[n];
-    const double vy = ca * p.avy[n] + cb * p.bvy[n];
-    const double vz = ca * p.avz[n] + cb * p.bvz[n];
-    p.ax[n] = x, p.bx[n] = x;
-    p.ay[n] = y, p.by[n] = y;
-    p.az[n] = z, p.bz[n] = z;
-    p.avx[n] = vx, p.bvx[n] = vx;
-    p.avy[n] = vy, p.bvy[n] = vy;
-    p.avz[n] = vz, p.bvz[n] = vz;
+    const PairMean m = Mean(p, kHalf ? 0.5 : wa[n], kHalf ? 0.5 : wb[n], n);
+    p.ax[n] = m.x, p.bx[n] = m.x;
+    p.ay[n] = m.y, p.by[n] = m.y;
+    p.az[n] = m.z, p.bz[n] = m.z;
+    p.avx[n] = m.vx, p.bvx[n] = m.vx;
+    p.avy[n] = m.vy, p.bvy[n] = m.vy;
+    p.avz[n] = m.vz, p.bvz[n] = m.vz;
   }
 }
 
@@ -77,19 +80,13 @@ void MergeAll(const PairArrays& p, const double* __restrict wa, const double* __
                                                 bool both, double d2max) {
   const bool breaks = is_bonded & Opens(p, n, both, d2max);
   const bool merge = is_bonded & !breaks;
-  const double ca = wa[n], cb = wb[n];
-  const double x = ca * p.ax[n] + cb * p.bx[n];
-  const double y = ca * p.ay[n] + cb * p.by[n];
-  const double z = ca * p.az[n] + cb * p.bz[n];
-  const double vx = ca * p.avx[n] + cb * p.bvx[n];
-  const double vy = ca * p.avy[n] + cb * p.bvy[n];
-  const double vz = ca * p.avz[n] + cb * p.bvz[n];
-  p.ax[n] = SelectBits(merge, x, p.ax[n]), p.bx[n] = SelectBits(merge, x, p.bx[n]);
-  p.ay[n] = SelectBits(merge, y, p.ay[n]), p.by[n] = SelectBits(merge, y, p.by[n]);
-  p.az[n] = SelectBits(merge, z, p.az[n]), p.bz[n] = SelectBits(merge, z, p.bz[n]);
-  p.avx[n] = SelectBits(merge, vx, p.avx[n]), p.bvx[n] = SelectBits(merge, vx, p.bvx[n]);
-  p.avy[n] = SelectBits(merge, vy, p.avy[n]), p.bvy[n] = SelectBits(merge, vy, p.bvy[n]);
-  p.avz[n] = SelectBits(merge, vz, p.avz[n]), p.bvz[n] = SelectBits(merge, vz, p.bvz[n]);
+  const PairMean m = Mean(p, wa[n], wb[n], n);
+  p.ax[n] = SelectBits(merge, m.x, p.ax[n]), p.bx[n] = SelectBits(merge, m.x, p.bx[n]);
+  p.ay[n] = SelectBits(merge, m.y, p.ay[n]), p.by[n] = SelectBits(merge, m.y, p.by[n]);
+  p.az[n] = SelectBits(merge, m.z, p.az[n]), p.bz[n] = SelectBits(merge, m.z, p.bz[n]);
+  p.avx[n] = SelectBits(merge, m.vx, p.avx[n]), p.bvx[n] = SelectBits(merge, m.vx, p.bvx[n]);
+  p.avy[n] = SelectBits(merge, m.vy, p.avy[n]), p.bvy[n] = SelectBits(merge, m.vy, p.bvy[n]);
+  p.avz[n] = SelectBits(merge, m.vz, p.avz[n]), p.bvz[n] = SelectBits(merge, m.vz, p.bvz[n]);
   return merge;
 }
 
@@ -110,6 +107,12 @@ void EnsureMergeWeights(const PlyState& a, const PlyState& b, BondedInterface& b
 }
 
 }  // namespace
+
+bool BondStage::Breaks(const PlyState& a, const PlyState& b, const BondedInterface& bi,
+                       int n) const {
+  return SeparationBreaks(b.x[n] - a.x[n], b.y[n] - a.y[n], b.z[n] - a.z[n], both_directions_,
+                          bi.delta_debond_m * bi.delta_debond_m);
+}
 
 void MergeBondedRow(PlyState& a, PlyState& b, BondedInterface& bi, bool both_directions, int j) {
   const PairArrays p = Arrays(a, b);

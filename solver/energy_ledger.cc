@@ -22,91 +22,83 @@ ForceTotals SumForceTallies(const std::vector<PlyState>& plies) {
   return f;
 }
 
-double StoredEnergyAt(const std::vector<PlyState>& plies, double back, ThreadPool* pool,
-                      std::vector<double>* rows) {
-  // Work items: (ply, element set, chunk of rows); the row sums land at the
-  // row's place in `rows` whichever thread computed them.
-  std::vector<const ElementSet*> sets;
-  std::vector<int> ply_of, first_row;
+namespace {
+
+// row_sum(g, j) for every row j < rows_in(g) of every group g < groups,
+// written at the row's place in `rows` (scratch), the groups split into as
+// many chunks as the pool has threads; returns the rows added in order: the
+// same bits for any thread count, or none.
+template <typename RowsIn, typename RowSum>
+double SumRowsOverPool(ThreadPool* pool, int groups, const RowsIn& rows_in, const RowSum& row_sum,
+                       std::vector<double>* rows) {
   size_t total = 0;
-  for (size_t k = 0; k < plies.size(); ++k) {
-    for (const ElementSet* s : {&plies[k].ex, &plies[k].ey}) {
-      sets.push_back(s);
-      ply_of.push_back(static_cast<int>(k));
-      first_row.push_back(static_cast<int>(total));
-      total += s->nj;
-    }
-  }
-  rows->resize(total);
+  for (int g = 0; g < groups; ++g) total += rows_in(g);
+  rows->resize(total);  // every entry is written below; no allocation after the first call
   const int chunks = pool != nullptr ? pool->threads() : 1;
   auto chunk = [&](int item) {
-    const ElementSet* s = sets[item / chunks];
-    const PlyState& p = plies[ply_of[item / chunks]];
-    double* out = rows->data() + first_row[item / chunks];
-    const int c = item % chunks;
-    const double vol = s->area_m2 * s->rest_length_m;
-    for (int j = s->nj * c / chunks; j < s->nj * (c + 1) / chunks; ++j) {
-      double u = 0;
-      for (int i = 0; i < s->ni; ++i) {
-        const int e = j * s->ni + i;
-        if (s->factor[e] == 0.0) continue;
-        const int a = j * p.nx + i;
-        const int b = s->along_x ? a + 1 : a + p.nx;
-        const double dx = p.x[b] - p.x[a] - back * (p.vx[b] - p.vx[a]);
-        const double dy = p.y[b] - p.y[a] - back * (p.vy[b] - p.vy[a]);
-        const double dz = p.z[b] - p.z[a] - back * (p.vz[b] - p.vz[a]);
-        const double eps = std::sqrt(dx * dx + dy * dy + dz * dz) / s->rest_length_m - 1.0;
-        double w;
-        if (s->law == ElementLaw::kZener) {
-          w = ZenerEnergyDensity(s->zener, eps, s->eps2[e]);
-        } else {
-          const double ep = std::max(eps, 0.0);
-          w = 0.5 * s->modulus_pa * ep * ep;
-        }
-        u += vol * s->factor[e] * w;
-      }
-      out[j] = u;
-    }
+    const int g = item / chunks, c = item % chunks;
+    double* out = rows->data();
+    for (int q = 0; q < g; ++q) out += rows_in(q);
+    const int n = rows_in(g);
+    for (int j = n * c / chunks; j < n * (c + 1) / chunks; ++j) out[j] = row_sum(g, j);
   };
-  const int items = static_cast<int>(sets.size()) * chunks;
+  const int items = groups * chunks;
   if (pool != nullptr) {
     pool->ParallelFor(items, chunk);
   } else {
     for (int i = 0; i < items; ++i) chunk(i);
   }
-  double u = 0;
-  for (double v : *rows) u += v;
-  return u;
+  double sum = 0;
+  for (double v : *rows) sum += v;
+  return sum;
+}
+
+}  // namespace
+
+double StoredEnergyAt(const std::vector<PlyState>& plies, double back, ThreadPool* pool,
+                      std::vector<double>* rows) {
+  // Groups: the element sets, ply by ply, x then y.
+  auto set = [&](int g) { return g % 2 == 0 ? &plies[g / 2].ex : &plies[g / 2].ey; };
+  auto row_energy = [&](int g, int j) {
+    const ElementSet* s = set(g);
+    const PlyState& p = plies[g / 2];
+    const double vol = s->area_m2 * s->rest_length_m;
+    double u = 0;
+    for (int i = 0; i < s->ni; ++i) {
+      const int e = j * s->ni + i;
+      if (s->factor[e] == 0.0) continue;
+      const int a = j * p.nx + i;
+      const int b = s->along_x ? a + 1 : a + p.nx;
+      const double dx = p.x[b] - p.x[a] - back * (p.vx[b] - p.vx[a]);
+      const double dy = p.y[b] - p.y[a] - back * (p.vy[b] - p.vy[a]);
+      const double dz = p.z[b] - p.z[a] - back * (p.vz[b] - p.vz[a]);
+      const double eps = std::sqrt(dx * dx + dy * dy + dz * dz) / s->rest_length_m - 1.0;
+      double w;
+      if (s->law == ElementLaw::kZener) {
+        w = ZenerEnergyDensity(s->zener, eps, s->eps2[e]);
+      } else {
+        const double ep = std::max(eps, 0.0);
+        w = 0.5 * s->modulus_pa * ep * ep;
+      }
+      u += vol * s->factor[e] * w;
+    }
+    return u;
+  };
+  return SumRowsOverPool(pool, 2 * static_cast<int>(plies.size()), [&](int g) { return set(g)->nj; },
+                         row_energy, rows);
 }
 
 double TargetKinetic(const std::vector<PlyState>& plies, ThreadPool* pool,
                      std::vector<double>* rows) {
-  size_t total = 0;
-  for (const PlyState& p : plies) total += p.ny;
-  rows->resize(total);  // every entry is written below; no allocation after the first sample
-  const int chunks = pool != nullptr ? pool->threads() : 1;  // per ply
-  auto chunk = [&](int item) {
-    const int k = item / chunks;
+  auto row_kinetic = [&](int k, int j) {
     const PlyState& p = plies[k];
-    const int c = item % chunks;
-    double* out = rows->data();
-    for (int q = 0; q < k; ++q) out += plies[q].ny;
-    for (int j = p.ny * c / chunks; j < p.ny * (c + 1) / chunks; ++j) {
-      double k = 0;
-      for (int n = j * p.nx; n < (j + 1) * p.nx; ++n)
-        k += 0.5 * p.mass[n] * (p.vx[n] * p.vx[n] + p.vy[n] * p.vy[n] + p.vz[n] * p.vz[n]);
-      out[j] = k;
-    }
+    double e = 0;
+    for (int n = j * p.nx; n < (j + 1) * p.nx; ++n)
+      e += 0.5 * p.mass[n] * (p.vx[n] * p.vx[n] + p.vy[n] * p.vy[n] + p.vz[n] * p.vz[n]);
+    return e;
   };
-  const int items = static_cast<int>(plies.size()) * chunks;
-  if (pool != nullptr) {
-    pool->ParallelFor(items, chunk);
-  } else {
-    for (int i = 0; i < items; ++i) chunk(i);
-  }
-  double k = 0;
-  for (double v : *rows) k += v;
-  return k;
+  return SumRowsOverPool(pool, static_cast<int>(plies.size()), [&](int k) { return plies[k].ny; },
+                         row_kinetic, rows);
 }
 
 double MergeLost(const std::vector<BondedInterface>& interfaces) {

@@ -76,12 +76,11 @@ ContactStepResult SphereContact::Apply(std::vector<PlyState>& plies, ProjectileS
   const double inv_dt = 1.0 / dt;
   long double momentum_x = 0.0L;  // z momentum given to nodes
   corrections_.clear();
-  for (Window& w : windows_) {
+  // The windows as BeforeStep() grew and kept them.
+  for (const SearchWindow& w : search_) {
     PlyState& p = plies[w.ply];
-    const int i0 = std::max(0, w.i_centre - w.half), i1 = std::min(p.nx - 1, w.i_centre + w.half);
-    const int j0 = std::max(0, w.j_centre - w.half), j1 = std::min(p.ny - 1, w.j_centre + w.half);
-    for (int j = j0; j <= j1; ++j) {
-      for (int i = i0; i <= i1; ++i) {
+    for (int j = w.j0; j <= w.j1; ++j) {
+      for (int i = w.i0; i <= w.i1; ++i) {
         const int n = j * p.nx + i;
         const double dx = p.x[n], dy = p.y[n], dz = p.z[n] - proj.z_m;
         const double d2 = dx * dx + dy * dy + dz * dz;

@@ -39,7 +39,8 @@ class SphereContact {
   // Before the ply update: widen the windows if needed and keep the window
   // nodes' velocities (for the ledger).
   void BeforeStep(std::vector<PlyState>& plies, const ProjectileState& proj);
-  // Push-out of every ply, then the projectile's velocity correction.
+  // Push-out of every ply (in the windows of the last BeforeStep()), then
+  // the projectile's velocity correction.
   ContactStepResult Apply(std::vector<PlyState>& plies, ProjectileState& proj, double dt_s);
   int WindowNodes() const;
   // The nodes the next Apply() may correct, as of the last BeforeStep().

@@ -2,57 +2,12 @@
 
 #include <algorithm>
 
+#include "solver/pair_merge.h"
 #include "solver/select_bits.h"
 
 namespace laminate::solver::internal {
 
 namespace {
-
-// Eq. (8): a separation (dx, dy, dz) of the distal node from its partner
-// breaks the bond when it exceeds delta (d2max = delta^2), and only when the
-// distal node moves away (dz > 0) unless both directions count. delta is the
-// same for every node: a node on a symmetry plane has half the bond area and
-// half the mass. Bitwise operators: the row loops vectorise.
-[[gnu::always_inline]] inline bool SeparationBreaks(double dx, double dy, double dz, bool both,
-                                                    double d2max) {
-  return ((dz > 0.0) | both) & (dx * dx + dy * dy + dz * dz > d2max);
-}
-
-// The twelve arrays of a bonded pair's two nodes.
-struct PairArrays {
-  double* __restrict ax;
-  double* __restrict ay;
-  double* __restrict az;
-  double* __restrict avx;
-  double* __restrict avy;
-  double* __restrict avz;
-  double* __restrict bx;
-  double* __restrict by;
-  double* __restrict bz;
-  double* __restrict bvx;
-  double* __restrict bvy;
-  double* __restrict bvz;
-};
-
-PairArrays Arrays(PlyState& a, PlyState& b) {
-  return {a.x.data(), a.y.data(), a.z.data(), a.vx.data(), a.vy.data(), a.vz.data(),
-          b.x.data(), b.y.data(), b.z.data(), b.vx.data(), b.vy.data(), b.vz.data()};
-}
-
-// Whether pair n's separation breaks its bond (eq. 8), were it bonded.
-[[gnu::always_inline]] inline bool Opens(const PairArrays& p, int n, bool both, double d2max) {
-  return SeparationBreaks(p.bx[n] - p.ax[n], p.by[n] - p.ay[n], p.bz[n] - p.az[n], both, d2max);
-}
-
-// Pair n's mass-weighted mean position and velocity (weights ca, cb).
-struct PairMean {
-  double x, y, z, vx, vy, vz;
-};
-[[gnu::always_inline]] inline PairMean Mean(const PairArrays& p, double ca, double cb, int n) {
-  return {ca * p.ax[n] + cb * p.bx[n],   ca * p.ay[n] + cb * p.by[n],
-          ca * p.az[n] + cb * p.bz[n],   ca * p.avx[n] + cb * p.bvx[n],
-          ca * p.avy[n] + cb * p.bvy[n], ca * p.avz[n] + cb * p.bvz[n]};
-}
 
 // Every pair of [n0, n1) merged (all bonded, none breaking: the common row),
 // without selects. kHalf: both weights are 1/2 (equal masses), not loaded.
@@ -61,7 +16,7 @@ void MergeAll(const PairArrays& p, const double* __restrict wa, const double* __
               int n0, int n1) {
 #pragma GCC ivdep
   for (int n = n0; n < n1; ++n) {
-    const PairMean m = Mean(p, kHalf ? 0.5 : wa[n], kHalf ? 0.5 : wb[n], n);
+    const NodeMotion m = Mean(p, kHalf ? 0.5 : wa[n], kHalf ? 0.5 : wb[n], n);
     p.ax[n] = m.x, p.bx[n] = m.x;
     p.ay[n] = m.y, p.by[n] = m.y;
     p.az[n] = m.z, p.bz[n] = m.z;
@@ -80,7 +35,7 @@ void MergeAll(const PairArrays& p, const double* __restrict wa, const double* __
                                                 bool both, double d2max) {
   const bool breaks = is_bonded & Opens(p, n, both, d2max);
   const bool merge = is_bonded & !breaks;
-  const PairMean m = Mean(p, wa[n], wb[n], n);
+  const NodeMotion m = Mean(p, wa[n], wb[n], n);
   p.ax[n] = SelectBits(merge, m.x, p.ax[n]), p.bx[n] = SelectBits(merge, m.x, p.bx[n]);
   p.ay[n] = SelectBits(merge, m.y, p.ay[n]), p.by[n] = SelectBits(merge, m.y, p.by[n]);
   p.az[n] = SelectBits(merge, m.z, p.az[n]), p.bz[n] = SelectBits(merge, m.z, p.bz[n]);

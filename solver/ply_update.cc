@@ -1,9 +1,12 @@
 #include "solver/ply_update.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 
 #include "solver/bonds.h"
+#include "solver/pair_merge.h"
+#include "solver/select_bits.h"
 
 namespace laminate::solver::internal {
 namespace {
@@ -27,10 +30,31 @@ void XRow(PlyState& p, int j, ElementRowFn fn, double dt, double* f, int stride)
   fn(p.ex, j, j * (nx - 1), nx - 1, ends, dt, f, f + stride, f + 2 * stride);
 }
 
-// eqs. (3), (2), (1) for the nodes of row j. fxe: forces of x-elements on
-// their b end (padded); fy_below / fy_above: y-elements under and over the row.
-void NodeRow(PlyState& p, int j, const double* fxe, int stride, const double* fy_below,
-             const double* fy_above, double dt) {
+// eqs. (3), (2), (1) for node i of a row: the forces of the x-elements on
+// their b end (padded: ex[i - 1] is the element left of the node), of the
+// y-elements below and above the row. Returns the node's new motion.
+[[gnu::always_inline]] inline NodeMotion StepNode(const RowForces& f, int i, double x, double y,
+                                                  double z, double vx, double vy, double vz,
+                                                  double dtm, double dt) {
+  const double* __restrict ex = f.fx;
+  const double* __restrict ey = f.fx + f.stride;
+  const double* __restrict ez = f.fx + 2 * f.stride;
+  const double* __restrict bx = f.below;
+  const double* __restrict by = f.below + f.nx;
+  const double* __restrict bz = f.below + 2 * f.nx;
+  const double* __restrict ax = f.above;
+  const double* __restrict ay = f.above + f.nx;
+  const double* __restrict az = f.above + 2 * f.nx;
+  const double fx = ex[i - 1] - ex[i] + bx[i] - ax[i];
+  const double fy = ey[i - 1] - ey[i] + by[i] - ay[i];
+  const double fz = ez[i - 1] - ez[i] + bz[i] - az[i];
+  vx += fx * dtm;
+  vy += fy * dtm;
+  vz += fz * dtm;
+  return {x + vx * dt, y + vy * dt, z + vz * dt, vx, vy, vz};
+}
+
+void NodeRow(PlyState& p, int j, const RowForces& f, double dt) {
   const int nx = p.nx;
   const int o = j * nx;
   double* __restrict x = p.x.data() + o;
@@ -40,26 +64,11 @@ void NodeRow(PlyState& p, int j, const double* fxe, int stride, const double* fy
   double* __restrict vy = p.vy.data() + o;
   double* __restrict vz = p.vz.data() + o;
   const double* __restrict dtm = p.dt_over_m.data() + o;
-  const double* __restrict ex = fxe;
-  const double* __restrict ey = fxe + stride;
-  const double* __restrict ez = fxe + 2 * stride;
-  const double* __restrict bx = fy_below;
-  const double* __restrict by = fy_below + nx;
-  const double* __restrict bz = fy_below + 2 * nx;
-  const double* __restrict ax = fy_above;
-  const double* __restrict ay = fy_above + nx;
-  const double* __restrict az = fy_above + 2 * nx;
 #pragma GCC ivdep
   for (int i = 0; i < nx; ++i) {
-    const double fx = ex[i - 1] - ex[i] + bx[i] - ax[i];
-    const double fy = ey[i - 1] - ey[i] + by[i] - ay[i];
-    const double fz = ez[i - 1] - ez[i] + bz[i] - az[i];
-    vx[i] += fx * dtm[i];
-    vy[i] += fy * dtm[i];
-    vz[i] += fz * dtm[i];
-    x[i] += vx[i] * dt;
-    y[i] += vy[i] * dt;
-    z[i] += vz[i] * dt;
+    const NodeMotion m = StepNode(f, i, x[i], y[i], z[i], vx[i], vy[i], vz[i], dtm[i], dt);
+    x[i] = m.x, y[i] = m.y, z[i] = m.z;
+    vx[i] = m.vx, vy[i] = m.vy, vz[i] = m.vz;
   }
   // Mirror planes: no motion across them (SPEC §3, symmetry).
   if (p.sym_x) {
@@ -71,6 +80,111 @@ void NodeRow(PlyState& p, int j, const double* fxe, int stride, const double* fy
       vy[i] = 0.0;
       y[i] = 0.0;
     }
+  }
+}
+
+// The velocity increment F dt/m of node i of a row (eqs. 3 and 2).
+struct Increment {
+  double x, y, z;
+};
+[[gnu::always_inline]] inline Increment NodeIncrement(const RowForces& f, int i, double dtm) {
+  const double* __restrict ex = f.fx;
+  const double* __restrict ey = f.fx + f.stride;
+  const double* __restrict ez = f.fx + 2 * f.stride;
+  const double* __restrict bx = f.below;
+  const double* __restrict by = f.below + f.nx;
+  const double* __restrict bz = f.below + 2 * f.nx;
+  const double* __restrict ax = f.above;
+  const double* __restrict ay = f.above + f.nx;
+  const double* __restrict az = f.above + 2 * f.nx;
+  return {(ex[i - 1] - ex[i] + bx[i] - ax[i]) * dtm, (ey[i - 1] - ey[i] + by[i] - ay[i]) * dtm,
+          (ez[i - 1] - ez[i] + bz[i] - az[i]) * dtm};
+}
+
+// Pair n = o + i of two bonded plies (a, the impact side, and b) in one step.
+// A bonded pair shares its position and velocity (the merge of the step
+// before made them equal, bit for bit), so merging the two free updates
+// (SPEC §6) is the motion of one node of mass m_a + m_b under F_a + F_b:
+//   v += (m_a dv_a + m_b dv_b) / (m_a + m_b),  x += v dt        (eqs. 1-3)
+// and the separation the free updates would make is (dv_b - dv_a) dt, which
+// eq. (8) tests. A pair that is not bonded, deferred (bonded = 2, merged
+// after the push-out) or whose bond breaks here moves as two free nodes.
+// kClampX / kClampY: the node lies on the mirror plane x = 0 / y = 0.
+// Returns whether the bond broke.
+template <bool kHalf, bool kClampX, bool kClampY>
+[[gnu::always_inline]] inline bool StepBondedPair(const PairArrays& p, const RowForces& fa,
+                                                  const RowForces& fb, const double* dtma,
+                                                  const double* dtmb, const double* wa,
+                                                  const double* wb, double* bonded, int o, int i,
+                                                  bool both, double d2max, double dt) {
+  const int n = o + i;
+  const Increment da = NodeIncrement(fa, i, dtma[n]);
+  const Increment db = NodeIncrement(fb, i, dtmb[n]);
+  const double state = bonded[n];
+  const bool is_bonded = state == 1.0;
+  // No separation across a mirror plane: the nodes stay on it.
+  const double sx = kClampX ? 0.0 : (db.x - da.x) * dt;
+  const double sy = kClampY ? 0.0 : (db.y - da.y) * dt;
+  const double sz = (db.z - da.z) * dt;
+  const bool breaks = is_bonded & SeparationBreaks(sx, sy, sz, both, d2max);
+  const bool merge = is_bonded & !breaks;
+  bonded[n] = SelectBits(breaks, 0.0, state);
+  const double ca = kHalf ? 0.5 : wa[n], cb = kHalf ? 0.5 : wb[n];
+  const double mx = kHalf ? 0.5 * (da.x + db.x) : ca * da.x + cb * db.x;
+  const double my = kHalf ? 0.5 * (da.y + db.y) : ca * da.y + cb * db.y;
+  const double mz = kHalf ? 0.5 * (da.z + db.z) : ca * da.z + cb * db.z;
+  // A merged pair: both nodes get the same increment, so the same bits.
+  double avx = p.avx[n] + SelectBits(merge, mx, da.x), bvx = p.bvx[n] + SelectBits(merge, mx, db.x);
+  double avy = p.avy[n] + SelectBits(merge, my, da.y), bvy = p.bvy[n] + SelectBits(merge, my, db.y);
+  const double avz = p.avz[n] + SelectBits(merge, mz, da.z);
+  const double bvz = p.bvz[n] + SelectBits(merge, mz, db.z);
+  double ax = p.ax[n] + avx * dt, bx = p.bx[n] + bvx * dt;
+  double ay = p.ay[n] + avy * dt, by = p.by[n] + bvy * dt;
+  if constexpr (kClampX) avx = ax = bvx = bx = 0.0;
+  if constexpr (kClampY) avy = ay = bvy = by = 0.0;
+  p.ax[n] = ax, p.bx[n] = bx, p.ay[n] = ay, p.by[n] = by;
+  p.az[n] = p.az[n] + avz * dt, p.bz[n] = p.bz[n] + bvz * dt;
+  p.avx[n] = avx, p.bvx[n] = bvx, p.avy[n] = avy, p.bvy[n] = bvy;
+  p.avz[n] = avz, p.bvz[n] = bvz;
+  return breaks;
+}
+
+template <bool kHalf, bool kClampY>
+void BondedPairRowAs(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both, int j,
+                     const RowForces& fa, const RowForces& fb, double dt) {
+  const PairArrays p = Arrays(pa, pb);
+  const double d2max = bi.delta_debond_m * bi.delta_debond_m;
+  const double* __restrict dtma = pa.dt_over_m.data();
+  const double* __restrict dtmb = pb.dt_over_m.data();
+  const double* __restrict wa = bi.merge_wa.data();
+  const double* __restrict wb = bi.merge_wb.data();
+  double* __restrict bonded = bi.bonded.data();
+  const int nx = pa.nx, o = j * nx;
+  int i0 = 0;
+  int64_t broke = 0;  // 64-bit lanes, as the doubles
+  if (pa.sym_x) {
+    broke |= StepBondedPair<kHalf, true, kClampY>(p, fa, fb, dtma, dtmb, wa, wb, bonded, o, 0,
+                                                  both, d2max, dt);
+    i0 = 1;
+  }
+#pragma GCC ivdep
+  for (int i = i0; i < nx; ++i)
+    broke |= static_cast<int64_t>(StepBondedPair<kHalf, false, kClampY>(
+        p, fa, fb, dtma, dtmb, wa, wb, bonded, o, i, both, d2max, dt));
+  if (broke) bi.row_new_debond[j] = 1;
+}
+
+// Row j of two bonded plies on one grid, moved and merged in one pass (each
+// pair loaded and stored once, and a bonded pair updated as one node).
+void BondedPairRow(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both, int j,
+                   const RowForces& fa, const RowForces& fb, double dt) {
+  const bool clamp_y = pa.sym_y && j == 0;
+  if (bi.merge_weights_half) {
+    clamp_y ? BondedPairRowAs<true, true>(pa, pb, bi, both, j, fa, fb, dt)
+            : BondedPairRowAs<true, false>(pa, pb, bi, both, j, fa, fb, dt);
+  } else {
+    clamp_y ? BondedPairRowAs<false, true>(pa, pb, bi, both, j, fa, fb, dt)
+            : BondedPairRowAs<false, false>(pa, pb, bi, both, j, fa, fb, dt);
   }
 }
 
@@ -147,7 +261,8 @@ const double* PlyUpdater::BoundaryForce(int ply, int row) const {
   return nullptr;
 }
 
-void PlyUpdater::Row(int ply, int j, const Block& b, Scratch& s, double dt, bool energy) {
+RowForces PlyUpdater::Elements(int ply, int j, const Block& b, Scratch& s, double dt,
+                               bool energy) {
   PlyState& p = (*plies_)[ply];
   const PlyPlan& plan = plans_[ply];
   const int nx = p.nx;
@@ -167,18 +282,34 @@ void PlyUpdater::Row(int ply, int j, const Block& b, Scratch& s, double dt, bool
   } else if (j == b.j1 - 1) {
     above = BoundaryForce(ply, j);
   } else {
+    // The other own buffer holds `below`, which the row's nodes still need.
     double* buf = s.next_own == 0 ? s.fy_a.data() : s.fy_b.data();
     s.next_own ^= 1;
     YRow(p, j, plan.y_fn[energy], dt, buf);
     above = buf;
   }
-  NodeRow(p, j, fx, stride, s.below, above, dt);
+  const RowForces f{fx, stride, s.below, above, nx};
   s.below = above;
+  return f;
 }
 
 void PlyUpdater::RunBlock(const Block& b, std::vector<Scratch>& s, double dt, bool energy) {
+  if (b.plies == 2) {
+    // A bonded pair of plies: both rows' element forces, then one pass that
+    // moves and merges.
+    PlyState& pa = (*plies_)[b.ply0];
+    PlyState& pb = (*plies_)[b.ply0 + 1];
+    BondedInterface& bi = (*interfaces_)[b.ply0];
+    for (int j = b.j0; j < b.j1; ++j) {
+      const RowForces fa = Elements(b.ply0, j, b, s[0], dt, energy);
+      const RowForces fb = Elements(b.ply0 + 1, j, b, s[1], dt, energy);
+      BondedPairRow(pa, pb, bi, bond_both_directions_, j, fa, fb, dt);
+    }
+    return;
+  }
   for (int j = b.j0; j < b.j1; ++j) {
-    for (int g = 0; g < b.plies; ++g) Row(b.ply0 + g, j, b, s[g], dt, energy);
+    for (int g = 0; g < b.plies; ++g)
+      NodeRow((*plies_)[b.ply0 + g], j, Elements(b.ply0 + g, j, b, s[g], dt, energy), dt);
     // Row j of every ply has moved: merge its bonded pairs.
     for (int g = 0; g + 1 < b.plies; ++g) {
       BondedInterface& bi = (*interfaces_)[b.ply0 + g];

@@ -8,6 +8,10 @@
 // holds rows j0..j1 of every ply of the group, moves row j of each ply in
 // turn and then merges the row's bonded pairs (bonds.h, MergeBondedRow), so
 // that the merge finds the row in cache instead of making a pass of its own.
+// A group of two plies (one bonded interface, the common stack) goes further:
+// both plies' element forces for row j first, then one loop that moves both
+// nodes of each pair and merges them (or breaks the bond), so that a pair is
+// loaded and stored once per step, not three times.
 #ifndef LAMINATE_SOLVER_PLY_UPDATE_H_
 #define LAMINATE_SOLVER_PLY_UPDATE_H_
 
@@ -19,6 +23,17 @@
 #include "solver/thread_pool.h"
 
 namespace laminate::solver::internal {
+
+// The element forces on the nodes of one row: x-elements on their b end
+// (`fx`, three components `stride` apart, padded so that fx[-1] is 0),
+// y-elements below and above the row (three components nx apart).
+struct RowForces {
+  const double* fx;
+  int stride;
+  const double* below;
+  const double* above;
+  int nx;
+};
 
 class PlyUpdater {
  public:
@@ -51,7 +66,9 @@ class PlyUpdater {
   };
 
   void RunBlock(const Block& b, std::vector<Scratch>& s, double dt, bool energy);
-  void Row(int ply, int j, const Block& b, Scratch& s, double dt, bool energy);
+  // Row j's element forces (x-elements, and y-elements unless the pre-pass
+  // computed them); advances s to the next row.
+  RowForces Elements(int ply, int j, const Block& b, Scratch& s, double dt, bool energy);
   const double* BoundaryForce(int ply, int row) const;
 
   std::vector<PlyState>* plies_ = nullptr;

@@ -2,6 +2,8 @@
 // break) gives bit-identical summaries, series and snapshots with 1, 2 and 3
 // threads, and from run to run; flushing subnormals changes no bit. Cost: 8
 // quarter runs of 150 us, ~8 s.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 
@@ -116,34 +118,71 @@ TEST(DeterminismTest, FlushingSubnormalsChangesNoResult) {
   }
 }
 
-// Bonded pairs are merged row by row inside the ply update, with the pairs
-// the sphere or an inter-ply push may touch deferred to after the push-out
-// (solver/bonds.h). Claimed: the same bits as one merge pass after the
-// push-out. Checked on the published laminate and on a three-ply stack (two
-// bonded interfaces in one group), with debonding, inter-ply contact and
-// failures, at 1 and 2 threads.
+// Bonded pairs are merged inside the ply update, with the pairs the sphere
+// or an inter-ply push may touch deferred to after the push-out
+// (solver/bonds.h). A stack of three plies (two bonded interfaces in one
+// group) merges row by row after each ply moved the row: claimed the same
+// bits as one merge pass after the push-out. Checked with debonding,
+// inter-ply contact and failures, at 1 and 2 threads.
 TEST(DeterminismTest, MergingBondsInTheUpdateChangesNoResult) {
-  Scene two = PublishedScene(150.0);
-  two.controls.end_time_s = 150e-6;
-  two.controls.snapshot_times_s = {100e-6};
-  Scene three = two;  // thicker: faster, so that it fails within the time
-  three.projectile.velocity_m_s = 300.0;
+  Scene three = PublishedScene(300.0);  // thicker: faster, so that it fails within the time
+  three.controls.end_time_s = 150e-6;
+  three.controls.snapshot_times_s = {100e-6};
   three.plies.push_back(three.plies[0]);
   three.interfaces.push_back(three.interfaces[0]);
-  for (const Scene* s : {&two, &three}) {
-    for (int threads : {1, 2}) {
-      SimulationOptions o;
-      o.threads = threads;
-      o.merge_bonds_in_update = false;
-      const RunResult pass = testing::RunScene(*s, o);
-      o.merge_bonds_in_update = true;
-      const RunResult fused = testing::RunScene(*s, o);
-      EXPECT_GT(fused.summary.failed_elements, 0);
-      EXPECT_GT(fused.summary.delaminated_area_m2, 0);
-      EXPECT_GT(fused.summary.ledger.ply_contact_lost_j, 0) << "no inter-ply contact to test";
-      ExpectSameResult(pass, fused, std::to_string(s->plies.size()) + " plies, merged in the update vs one pass, " +
-                                        std::to_string(threads) + " threads");
+  for (int threads : {1, 2}) {
+    SimulationOptions o;
+    o.threads = threads;
+    o.merge_bonds_in_update = false;
+    const RunResult pass = testing::RunScene(three, o);
+    o.merge_bonds_in_update = true;
+    const RunResult fused = testing::RunScene(three, o);
+    EXPECT_GT(fused.summary.failed_elements, 0);
+    EXPECT_GT(fused.summary.delaminated_area_m2, 0);
+    EXPECT_GT(fused.summary.ledger.ply_contact_lost_j, 0) << "no inter-ply contact to test";
+    ExpectSameResult(pass, fused, "3 plies, merged in the update vs one pass, " + std::to_string(threads) +
+                                      " threads");
+  }
+}
+
+// Two bonded plies (the common stack) are updated as one node of the summed
+// mass per bonded pair (solver/ply_update.cc, StepBondedPair): algebraically
+// the published merge of two free updates (SPEC §6, and the path taken with
+// merge_bonds_in_update = false), rounded differently. The sphere's
+// push-out amplifies any last-bit difference (measured: 1e-16 relative in
+// the projectile's speed at 1 us, 1e-13 at 15 us, 1e-6 at 75 us, an e-fold
+// every ~3.5 us), so the claim is in two parts: rounding-level agreement
+// while the difference is still rounding (to 15 us), and no more than that
+// growth until the first fibre fails (75 us). An error in the pair's
+// update (a weight, a clamp, a lost force) shows at once, far above both.
+// Every bit stays the same for any thread count (ThreadsAndRepeatsAreBitIdentical).
+TEST(DeterminismTest, ABondedPairMovesAsOneNodeOfTheSummedMass) {
+  Scene s = PublishedScene(150.0);
+  s.controls.end_time_s = 75e-6;  // first failure at ~80 us
+  SimulationOptions o;
+  o.merge_bonds_in_update = false;
+  const RunResult pass = testing::RunScene(s, o);
+  o.merge_bonds_in_update = true;
+  const RunResult pair = testing::RunScene(s, o);
+  ASSERT_EQ(pass.summary.failed_elements, 0) << "the comparison is meant for before the first failure";
+  EXPECT_EQ(pass.summary.delaminated_area_m2, pair.summary.delaminated_area_m2);
+  ASSERT_EQ(pass.series.columns, pair.series.columns);
+  ASSERT_EQ(pass.series.rows(), pair.series.rows());
+  const int t = pass.series.Column("time_s");
+  for (const char* name : {"projectile_velocity_m_s", "centre_deflection_m"}) {
+    const int c = pass.series.Column(name);
+    ASSERT_GE(c, 0) << name;
+    double early = 0.0, late = 0.0, scale = 0.0;
+    for (size_t r = 0; r < pass.series.rows(); ++r) {
+      const double d = std::abs(pass.series.at(r, c) - pair.series.at(r, c));
+      double& worst = pass.series.at(r, t) <= 15e-6 ? early : late;
+      worst = std::max(worst, d);
+      scale = std::max(scale, std::abs(pass.series.at(r, c)));
     }
+    std::printf("[summed mass] %s: largest difference %.3g to 15 us, %.3g to 75 us, of %.4g\n", name,
+                early, late, scale);
+    EXPECT_LE(early, 1e-13 * scale) << name;
+    EXPECT_LE(late, 1e-5 * scale) << name;
   }
 }
 

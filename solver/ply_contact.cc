@@ -82,10 +82,21 @@ void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface&
   }
 }
 
-double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, double dt) {
+PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, double dt,
+                                     const std::vector<VelocityCorrection>& sphere) {
   const PlyState& up = plies[bi.upper];
   const PlyState& lo = plies[bi.upper + 1];
   corrections_.clear();
+  if (held_up_.size() != static_cast<size_t>(up.nodes())) held_up_.assign(up.nodes(), 0);
+  if (held_lo_.size() != static_cast<size_t>(lo.nodes())) held_lo_.assign(lo.nodes(), 0);
+  if (stamp_ == 1) {  // the stamps started afresh (see BeforeStep)
+    std::fill(held_up_.begin(), held_up_.end(), 0);
+    std::fill(held_lo_.begin(), held_lo_.end(), 0);
+  }
+  for (const VelocityCorrection& c : sphere) {
+    if (c.ply == bi.upper) held_up_[c.node] = stamp_;
+    if (c.ply == bi.upper + 1) held_lo_[c.node] = stamp_;
+  }
   const int di[4] = {1, 0, -1, 0}, dj[4] = {0, 1, 0, -1};
   for (int o : active_) {
     const Vec po = Pos(lo, o);
@@ -190,13 +201,22 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
     const bool pair = bi.has_bonds && bi.bonded[p] != 0.0;
     const double mp = up.mass[p] + (pair ? lo.mass[p] : 0.0);
     const double mo = lo.mass[o];
-    const double hp = depth * mo / (mp + mo), ho = depth * mp / (mp + mo);
-    corrections_.push_back({bi.upper, p, hp * nrm.x, hp * nrm.y, hp * nrm.z});
-    if (pair) corrections_.push_back({bi.upper + 1, p, hp * nrm.x, hp * nrm.y, hp * nrm.z});
-    corrections_.push_back({bi.upper + 1, o, -ho * nrm.x, -ho * nrm.y, -ho * nrm.z});
+    double hp = depth * mo / (mp + mo), ho = depth * mp / (mp + mo);
+    // A node the sphere holds does not move (see the header).
+    const bool p_held = held_up_[p] == stamp_ || (pair && held_lo_[p] == stamp_);
+    const bool o_held = held_lo_[o] == stamp_;
+    const bool held = p_held != o_held;
+    if (held) hp = p_held ? 0.0 : depth, ho = p_held ? depth : 0.0;
+    if (hp != 0.0) {
+      corrections_.push_back({bi.upper, p, hp * nrm.x, hp * nrm.y, hp * nrm.z, held});
+      if (pair) corrections_.push_back({bi.upper + 1, p, hp * nrm.x, hp * nrm.y, hp * nrm.z, held});
+    }
+    if (ho != 0.0)
+      corrections_.push_back({bi.upper + 1, o, -ho * nrm.x, -ho * nrm.y, -ho * nrm.z, held});
   }
   // Apply, as velocity corrections dv = du/dt.
   double lost = 0.0;
+  long double momentum = 0.0L;  // given by the sphere, through held nodes
   const double inv_dt = 1.0 / dt;
   applied_.clear();
   for (const Correction& c : corrections_) {
@@ -211,8 +231,9 @@ double PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, doub
     pl.x[n] += ux, pl.y[n] += uy, pl.z[n] += uz;
     pl.vx[n] += ux * inv_dt, pl.vy[n] += uy * inv_dt, pl.vz[n] += uz * inv_dt;
     applied_.push_back({c.ply, n, ux * inv_dt, uy * inv_dt, uz * inv_dt});
+    if (c.against_sphere) momentum += static_cast<long double>(pl.mass[n] * uz * inv_dt);
   }
-  return lost;
+  return {lost, static_cast<double>(momentum)};
 }
 
 }  // namespace laminate::solver::internal

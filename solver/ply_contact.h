@@ -12,6 +12,14 @@
 // than a gap no node pair can close in one step) are left out, so a large
 // delaminated area that has opened costs one distance check per node.
 //
+// Against the sphere: a node the sphere pushed out this step lies on the
+// rigid sphere, so the other node of the push takes the whole depth, and the
+// sphere the reaction (its z momentum, as for its own push-out). Split by
+// mass, the held node's share would push it back into the sphere, to be
+// pushed out again the next step through its partner: the two corrections
+// then pumped energy into the pair every step (measured: 490-700 J in one
+// step on a 40 mm target at 300 m/s with a stiff resin, README "Stability").
+//
 // Choice: R is O's projection along the face normal rather than along O's
 // velocity ray (the ray is ill-defined for a node at rest or moving in plane);
 // for a node that just crossed, both pick the same face.
@@ -29,8 +37,16 @@ class PlyContact {
  public:
   // Before the ply update: keep the velocities of the nodes it may correct.
   void BeforeStep(std::vector<PlyState>& plies, const BondedInterface& bi);
-  // Returns the energy the corrections removed (modelled part).
-  double Apply(std::vector<PlyState>& plies, BondedInterface& bi, double dt_s);
+  struct Result {
+    double lost_j = 0;  // energy the corrections removed (modelled part)
+    // z momentum the pushes against a node the sphere holds gave the plies
+    // (modelled part): the sphere's reaction is its opposite.
+    double sphere_momentum_n_s = 0;
+  };
+  // `sphere`: this step's sphere push-outs (a node the rigid sphere holds
+  // takes no share of an inter-ply push).
+  Result Apply(std::vector<PlyState>& plies, BondedInterface& bi, double dt_s,
+               const std::vector<VelocityCorrection>& sphere);
   // The corrections the last Apply() made.
   const std::vector<VelocityCorrection>& applied() const { return applied_; }
 
@@ -39,12 +55,16 @@ class PlyContact {
     int ply;
     int node;
     double ux, uy, uz;
+    bool against_sphere;  // the other node of the push is held by the sphere
   };
   std::vector<Correction> corrections_;
   std::vector<VelocityCorrection> applied_;
   std::vector<int32_t> active_;  // debonded nodes that may touch this step
   // Per grid node: the BeforeStep (stamp_) that last kept its velocities.
   std::vector<uint32_t> kept_;
+  // Per grid node of the upper / distal ply: the step (stamp_) in which the
+  // sphere last pushed it out.
+  std::vector<uint32_t> held_up_, held_lo_;
   uint32_t stamp_ = 0;
 };
 

@@ -286,7 +286,17 @@ RunResult SimulationImpl::Run(Observer* observer) {
       if (bi.has_bonds) bonds_.Apply(pool_, m_.plies, bi, correction_lists_);
     for (size_t k = 0; k < m_.interfaces.size(); ++k) {
       auto& bi = m_.interfaces[k];
-      if (!bi.debonded_nodes.empty()) losses_.ply_contact_j += contacts_[k].Apply(m_.plies, bi, dt);
+      if (bi.debonded_nodes.empty()) continue;
+      const auto pc = contacts_[k].Apply(m_.plies, bi, dt, contact_.corrections());
+      losses_.ply_contact_j += pc.lost_j;
+      if (pc.sphere_momentum_n_s != 0.0) {
+        // Pushes against a node the sphere holds: the sphere's reaction.
+        const auto r = internal::ReactOnProjectile(proj, pc.sphere_momentum_n_s, dt);
+        losses_.ply_contact_j += r.lost_j;
+        losses_.external_j += r.external_work_j;
+        impulse_acc += r.impulse_n_s;
+        block_impulse += std::abs(r.impulse_n_s);
+      }
     }
     // 6. Failures flagged by this step's element pass.
     ScanNewFailures(step * dt);

@@ -5,6 +5,24 @@
 
 namespace laminate::solver::internal {
 
+ContactStepResult ReactOnProjectile(ProjectileState& proj, double momentum, double dt) {
+  ContactStepResult out;
+  out.impulse_n_s = -momentum;
+  if (proj.prescribed) {
+    // The driver holds the speed: the work it does is the energy a free
+    // sphere would have lost.
+    out.external_work_j = momentum * proj.vz_m_s;
+    out.lost_j = out.external_work_j;
+  } else {
+    const double v0 = proj.vz_m_s;
+    const double dv = -momentum / proj.mass_kg;
+    proj.vz_m_s += dv;
+    proj.z_m += dv * dt;
+    out.lost_j = -0.5 * proj.mass_kg * (proj.vz_m_s * proj.vz_m_s - v0 * v0);
+  }
+  return out;
+}
+
 void SphereContact::Init(const std::vector<PlyState>& all, std::vector<int> plies, double radius_m) {
   windows_.clear();
   for (int k : plies) {
@@ -112,19 +130,10 @@ ContactStepResult SphereContact::Apply(std::vector<PlyState>& plies, ProjectileS
     }
   }
   const double momentum = static_cast<double>(momentum_x);
-  out.impulse_n_s = -momentum;
-  if (proj.prescribed) {
-    // The driver holds the speed: the work it does is the energy a free
-    // sphere would have lost.
-    out.external_work_j = momentum * proj.vz_m_s;
-    out.lost_j += out.external_work_j;
-  } else {
-    const double v0 = proj.vz_m_s;
-    const double dv = -momentum / proj.mass_kg;
-    proj.vz_m_s += dv;
-    proj.z_m += dv * dt;
-    out.lost_j -= 0.5 * proj.mass_kg * (proj.vz_m_s * proj.vz_m_s - v0 * v0);
-  }
+  const ContactStepResult reaction = ReactOnProjectile(proj, momentum, dt);
+  out.impulse_n_s = reaction.impulse_n_s;
+  out.external_work_j = reaction.external_work_j;
+  out.lost_j += reaction.lost_j;
   return out;
 }
 

@@ -32,6 +32,13 @@ struct ContactStepResult {
   int touching = 0;            // nodes corrected this step
 };
 
+// The sphere's reaction to z momentum `momentum_n_s` given to the plies: a
+// free sphere loses it (velocity and, over the step, position); a prescribed
+// one keeps its speed and the driver does the work. Returns the energy
+// booked: lost_j (the projectile's kinetic energy change, with the sign of a
+// loss, or the driver's work) and external_work_j.
+ContactStepResult ReactOnProjectile(ProjectileState& proj, double momentum_n_s, double dt_s);
+
 class SphereContact {
  public:
   // `plies`: the plies the sphere may touch (indices into `all`).

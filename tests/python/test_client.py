@@ -33,7 +33,7 @@ SCENE = {
         {"kind": "UNIDIRECTIONAL", "fibre_direction_deg": 90, "fibre_material": 0, "resin_material": 1,
          "element_length_m": 1e-3, "areal_density_kg_m2": 0.073, "fibre_mass_fraction": 0.75}],
     "interfaces": [{"kind": "BONDED", "bond_strength_pa": 84e6}],
-    "target": {"size_x_m": 0.04, "size_y_m": 0.04, "clamped_edges": ["X_MIN", "X_MAX"]},
+    "target": {"size_x_m": 0.04, "size_y_m": 0.04, "clamped_edges": ["X_MIN", "X_MAX", "Y_MIN", "Y_MAX"]},
     "symmetry": "QUARTER",
     "projectile": {"diameter_m": 9.5e-3, "mass_kg": 3.5e-3, "velocity_m_s": 300},
     "model": {"bond_break_factor": 2},

@@ -125,6 +125,41 @@ TEST(StabilityMatrixTest, ResinTimes1e3) {
   const Summary r = RunCase("resin x 1e3", s, Expect::kStable);
   EXPECT_EQ(r.stable_time_step_s, StableStep(Base()));
 }
+// Open problem, measured (README "Known limits"): after perforation the
+// sphere's push-out can make energy, hundreds of joules in one step, when
+// loose material wraps it. Two regimes where it shows: the stiff resin above
+// at 300 +- 0.0084 m/s (25 speeds, both ways of merging bonds: 1 of 50 runs
+// make more than 10 % of the impact energy), and this 40 mm target clamped
+// on its x edges only at 268.75 +- 0.0084 m/s, where the distal ply's free
+// fibre strip is dragged along (30-34 of 50). The watchdog stops most such
+// runs as UNSTABLE, with the reason; some end with up to 70 J made and a
+// residual under its 5 %. One mechanism is fixed (an inter-ply push of a
+// node the sphere holds, solver/ply_contact.h); the other is not found yet:
+// nodes of the dragged strip found up to 2 mm inside the sphere at the start
+// of a step with no large velocity. Enable when fixed.
+TEST(StabilityMatrixTest, DISABLED_ContactsMakeNoEnergyAfterPerforation) {
+  for (int regime = 0; regime < 2; ++regime) {
+    int bad = 0, runs = 0;
+    for (int k = -12; k <= 12; ++k) {
+      Scene s = Base(regime == 0 ? 300.0 + 0.0007 * k : 268.75 + 0.0007 * k);
+      if (regime == 0) {
+        s.materials[1].elastic_modulus_pa *= 1e3;
+        s.materials[1].strength_pa *= 1e3;
+      }
+      for (bool fused : {false, true}) {
+        SimulationOptions o;
+        o.merge_bonds_in_update = fused;
+        const Summary r = testing::RunScene(s, o).summary;
+        const double e0 = r.ledger.initial_kinetic_j;
+        bad += r.outcome == Outcome::kUnstable || r.ledger.sphere_contact_lost_j < -0.1 * e0 ||
+               r.ledger.ply_contact_lost_j < -0.1 * e0;
+        ++runs;
+      }
+    }
+    std::printf("[stability] regime %d: %d of %d runs made energy in a contact\n", regime, bad, runs);
+    EXPECT_EQ(bad, 0) << (regime == 0 ? "resin x 1e3 near 300 m/s" : "x-clamped 40 mm target near 268.75 m/s");
+  }
+}
 TEST(StabilityMatrixTest, ResinTimes1e3Smaller) {
   Scene s = Base();
   s.materials[1].elastic_modulus_pa *= 1e-3;

@@ -262,7 +262,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
     const double t1 = (step + 1) * dt;  // time after this step
     const bool sample = step % recorder.stride() == 0;
     const bool energy = sample || sampler.pending();
-    contact_.BeforeStep(m_.plies, proj);
+    contact_.BeforeStep(m_.plies, proj, dt, first_failure_t_ >= 0);
     for (size_t k = 0; k < m_.interfaces.size(); ++k)
       if (!m_.interfaces[k].debonded_nodes.empty()) contacts_[k].BeforeStep(m_.plies, m_.interfaces[k]);
     // Pairs the sphere's search window or last step's inter-ply pushes may

@@ -71,10 +71,34 @@ void SphereContact::GrowIfNeeded(const PlyState& p, Window& w, const ProjectileS
   }
 }
 
-void SphereContact::BeforeStep(std::vector<PlyState>& plies, const ProjectileState& proj) {
+double SphereContact::Sweep(const PlyState& p, Window& w, const ProjectileState& proj) {
+  const double reach = proj.radius_m + 2.0 * p.element_length_m;
+  double v2max = 0.0;
+  int half = w.half;
+  for (int j = 0; j < p.ny; ++j) {
+    const int dj = std::abs(j - w.j_centre);
+    for (int i = 0; i < p.nx; ++i) {
+      const int n = j * p.nx + i;
+      v2max = std::max(v2max, p.vx[n] * p.vx[n] + p.vy[n] * p.vy[n]);
+      if (p.x[n] * p.x[n] + p.y[n] * p.y[n] < reach * reach)
+        half = std::max(half, std::max(std::abs(i - w.i_centre), dj));
+    }
+  }
+  w.half = half;
+  return v2max;
+}
+
+void SphereContact::BeforeStep(std::vector<PlyState>& plies, const ProjectileState& proj,
+                               double dt, bool sweep) {
   search_.clear();
+  bool sweep_now = sweep && --steps_to_sweep_ <= 0;
+  double v2max = 0.0, spare = 0.0;
   for (Window& w : windows_) {
     PlyState& p = plies[w.ply];
+    if (sweep_now) {
+      v2max = std::max(v2max, Sweep(p, w, proj));
+      spare = p.element_length_m;
+    }
     GrowIfNeeded(p, w, proj);
     const int i0 = std::max(0, w.i_centre - w.half), i1 = std::min(p.nx - 1, w.i_centre + w.half);
     const int j0 = std::max(0, w.j_centre - w.half), j1 = std::min(p.ny - 1, w.j_centre + w.half);
@@ -84,6 +108,13 @@ void SphereContact::BeforeStep(std::vector<PlyState>& plies, const ProjectileSta
         p.prev_vx[n] = p.vx[n], p.prev_vy[n] = p.vy[n], p.prev_vz[n] = p.vz[n];
       }
     }
+  }
+  if (sweep_now) {
+    ++sweeps_;
+    // The next sweep before any node covers the spare L at twice the fastest
+    // in-plane speed (at least every step, at most every 1000).
+    const double per_step = 2.0 * std::sqrt(v2max) * dt;
+    steps_to_sweep_ = per_step * 1000.0 <= spare ? 1000 : std::max(1, static_cast<int>(spare / per_step));
   }
 }
 

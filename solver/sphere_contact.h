@@ -8,6 +8,18 @@
 // nodes just outside the window is checked; if any comes within reach of the
 // sphere the window grows. Cost per step: window area + ring, independent of
 // the target's size.
+//
+// That ring argument holds while the sheet is whole: a node can only come
+// near the axis with its neighbours. Once elements have failed, a loose piece
+// can fold back (a strip of the distal ply dragged along, its free end
+// curling in behind the sphere) and put a node inside the sphere that never
+// crossed the ring; found unchecked millimetres deep, its push-out then gave
+// it tens of km/s (hundreds of joules in one step, README "Known limits").
+// So after the first failure every node of the plies is swept now and then:
+// every node within R + 2 L of the axis (in plane) joins the window, and the
+// next sweep comes before any node could cover the spare L at twice the
+// fastest in-plane speed seen. Cost: one pass over the plies every
+// L / (2 v_max dt) steps (every step at worst).
 #ifndef LAMINATE_SOLVER_SPHERE_CONTACT_H_
 #define LAMINATE_SOLVER_SPHERE_CONTACT_H_
 
@@ -44,8 +56,11 @@ class SphereContact {
   // `plies`: the plies the sphere may touch (indices into `all`).
   void Init(const std::vector<PlyState>& all, std::vector<int> plies, double radius_m);
   // Before the ply update: widen the windows if needed and keep the window
-  // nodes' velocities (for the ledger).
-  void BeforeStep(std::vector<PlyState>& plies, const ProjectileState& proj);
+  // nodes' velocities (for the ledger). `sweep`: elements have failed, so
+  // the whole plies are swept when due (see above).
+  void BeforeStep(std::vector<PlyState>& plies, const ProjectileState& proj, double dt_s,
+                  bool sweep);
+  int sweeps() const { return sweeps_; }
   // Push-out of every ply (in the windows of the last BeforeStep()), then
   // the projectile's velocity correction.
   ContactStepResult Apply(std::vector<PlyState>& plies, ProjectileState& proj, double dt_s);
@@ -62,10 +77,15 @@ class SphereContact {
     int half = 0;  // half-width in nodes
   };
   void GrowIfNeeded(const PlyState& p, Window& w, const ProjectileState& proj);
+  // Grows w to every node within R + 2 L of the axis; returns the fastest
+  // in-plane speed squared.
+  double Sweep(const PlyState& p, Window& w, const ProjectileState& proj);
 
   std::vector<Window> windows_;
   std::vector<SearchWindow> search_;
   std::vector<VelocityCorrection> corrections_;
+  int steps_to_sweep_ = 0;
+  int sweeps_ = 0;
 };
 
 }  // namespace laminate::solver::internal

@@ -45,7 +45,7 @@ TEST(SphereContactTest, WindowGrowsToANodeDrawnInFromOutsideIt) {
   bool pushed = false;
   for (double s = 0.0; s <= 12e-3 && !pushed; s += 0.25e-3) {
     for (int i = 0; i < p.nx; ++i) p.x[i] = std::max(0.0, p.x0[i] - s);
-    contact.BeforeStep(model->plies, proj);
+    contact.BeforeStep(model->plies, proj, 1e-8, false);
     const auto r = contact.Apply(model->plies, proj, 1e-8);
     pushed = r.touching > 0;
   }

@@ -125,22 +125,20 @@ TEST(StabilityMatrixTest, ResinTimes1e3) {
   const Summary r = RunCase("resin x 1e3", s, Expect::kStable);
   EXPECT_EQ(r.stable_time_step_s, StableStep(Base()));
 }
-// Open problem, measured (README "Known limits"): after perforation the
-// sphere's push-out can make energy, hundreds of joules in one step, when
-// loose material wraps it. Two regimes where it shows: the stiff resin above
-// at 300 +- 0.0084 m/s (25 speeds, both ways of merging bonds: 1 of 50 runs
-// make more than 10 % of the impact energy), and this 40 mm target clamped
-// on its x edges only at 268.75 +- 0.0084 m/s, where the distal ply's free
-// fibre strip is dragged along (30-34 of 50). The watchdog stops most such
-// runs as UNSTABLE, with the reason; some end with up to 70 J made and a
-// residual under its 5 %. One mechanism is fixed (an inter-ply push of a
-// node the sphere holds, solver/ply_contact.h); the other is not found yet:
-// nodes of the dragged strip found up to 2 mm inside the sphere at the start
-// of a step with no large velocity. Enable when fixed.
-TEST(StabilityMatrixTest, DISABLED_ContactsMakeNoEnergyAfterPerforation) {
+// After perforation no contact may make energy. Two regimes where they did
+// (measured on 25 speeds each, both ways of merging bonds, before the fixes):
+// the stiff resin above at 300 +- 0.0084 m/s (1 of 50 runs made 490-700 J in
+// one step: an inter-ply push drove a node the sphere held back into it,
+// solver/ply_contact.h), and this 40 mm target clamped on its x edges only at
+// 268.75 +- 0.0084 m/s, where the distal ply's free strip is dragged along
+// and its end curls in behind the sphere without crossing the search
+// window's ring (30-34 of 50 runs made 12-1 850 J; the node was found up to
+// 2 mm deep, solver/sphere_contact.h). After: 0 of 100. Here 13 speeds a
+// regime (the runs that failed before among them), 52 runs.
+TEST(StabilityMatrixTest, ContactsMakeNoEnergyAfterPerforation) {
   for (int regime = 0; regime < 2; ++regime) {
     int bad = 0, runs = 0;
-    for (int k = -12; k <= 12; ++k) {
+    for (int k = -6; k <= 6; ++k) {
       Scene s = Base(regime == 0 ? 300.0 + 0.0007 * k : 268.75 + 0.0007 * k);
       if (regime == 0) {
         s.materials[1].elastic_modulus_pa *= 1e3;

@@ -100,28 +100,28 @@ PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterfa
   const int di[4] = {1, 0, -1, 0}, dj[4] = {0, 1, 0, -1};
   for (int o : active_) {
     const Vec po = Pos(lo, o);
-    // Walk to the nearest upper node.
+    // Walk to the nearest upper node (grid coordinates kept: no division
+    // per step of the walk).
     int p = bi.nearest[o];
+    int i = p % up.nx, j = p / up.nx;
     double best = Dist2(Pos(up, p), po);
     for (int walk = 0; walk < 4 * (up.nx + up.ny); ++walk) {
-      const int i = p % up.nx, j = p / up.nx;
-      int next = p;
+      int next = -1;
       for (int k = 0; k < 4; ++k) {
         const int ii = i + di[k], jj = j + dj[k];
         if (ii < 0 || jj < 0 || ii >= up.nx || jj >= up.ny) continue;
-        const int q = jj * up.nx + ii;
-        const double d = Dist2(Pos(up, q), po);
-        if (d < best) best = d, next = q;
+        const double d = Dist2(Pos(up, jj * up.nx + ii), po);
+        if (d < best) best = d, next = k;
       }
-      if (next == p) break;
-      p = next;
+      if (next < 0) break;
+      i += di[next], j += dj[next];
     }
+    p = j * up.nx + i;
     bi.nearest[o] = p;
     // Far from the sheet in plane (a loose end): nothing to cross.
     const double reach = 2.0 * up.element_length_m;
     if (best > reach * reach) continue;
 
-    const int i = p % up.nx, j = p / up.nx;
     const Vec pp = Pos(up, p);
     const Vec rel = Sub(po, pp);
     // Of the faces whose quadrant holds O's projection (two of them when O

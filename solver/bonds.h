@@ -30,7 +30,11 @@
 // sphere's search window, or pushed by inter-ply contact the step before) is
 // marked deferred (bonded = 2) before the step and merged afterwards, alone,
 // in Apply, exactly as the whole pass did: the results are bit for bit those
-// of one pass after the sphere push-out.
+// of one pass after the sphere push-out. A stack of exactly two plies goes
+// further (ply_update.cc, StepBondedPair): a bonded pair, which shares its
+// position and velocity, is moved as one node of mass m_a + m_b under
+// F_a + F_b, the same motion rounded differently, with eq. (8) on the
+// separation (dv_b - dv_a) dt that the free updates would make.
 #ifndef LAMINATE_SOLVER_BONDS_H_
 #define LAMINATE_SOLVER_BONDS_H_
 

@@ -29,9 +29,12 @@ struct SimulationOptions {
   // Flush subnormal numbers to zero on every thread of the run (MXCSR FTZ and
   // DAZ on x86; solver/flush_denormals.h). Off only to measure what it saves.
   bool flush_denormals = true;
-  // Merge bonded pairs row by row inside the ply update (solver/bonds.h).
-  // Off: one merge pass after the sphere push-out, the same bits; kept to
-  // test that and to measure what the fusion saves.
+  // Merge bonded pairs inside the ply update (solver/bonds.h): two bonded
+  // plies move each bonded pair as one node of the summed mass, a stack of
+  // three or more merges row by row. Off: one merge pass after the sphere
+  // push-out, the published order of operations (the same bits as the row
+  // merge, the same motion to rounding as the pair update); kept to test
+  // both and to measure what they save.
   bool merge_bonds_in_update = true;
 };
 

@@ -239,7 +239,11 @@ class FaultTest : public ::testing::Test {
 // Submit returned OK is there, and every job that had SUCCEEDED before the
 // kill still has its result and its series, unchanged.
 TEST_F(FaultTest, KillNineDuringHeavyWritesLosesNoAcceptedJob) {
-  constexpr int kClients = 4, kPerClient = 100, kKillAfter = 100;
+  // kPerClient well above kKillAfter / kClients: the kill must come while the
+  // clients still submit, also when a slow (TSan) server answers the
+  // snapshot of finished jobs below slowly. At 100 a client, one TSan run in
+  // CI saw all 400 accepted before the kill.
+  constexpr int kClients = 4, kPerClient = 250, kKillAfter = 100;
   std::mutex mu;
   std::set<std::string> accepted;
   std::atomic<int> submitted_ok{0};
@@ -249,7 +253,7 @@ TEST_F(FaultTest, KillNineDuringHeavyWritesLosesNoAcceptedJob) {
     std::atomic<bool> stop{false};
     std::vector<std::thread> clients;
     for (int c = 0; c < kClients; ++c) {
-      const int base = 10 + round * 300 + c * 70;  // distinct speeds, all < 600 m/s
+      const int base = 10 + round * 300 + c * 70;  // distinct speeds (0.25 m/s apart), all < 600 m/s
       clients.emplace_back([&, c, base] {
         auto channel = grpc::CreateChannel(server_->grpc_address(), grpc::InsecureChannelCredentials());
         auto stub = v1::JobService::NewStub(channel);
@@ -257,7 +261,7 @@ TEST_F(FaultTest, KillNineDuringHeavyWritesLosesNoAcceptedJob) {
         for (int j = 0; !stop.load() && j < kPerClient; ++j) {
           v1::SubmitJobRequest req;
           // Tiny jobs with many progress events and series rows: writes.
-          v1::Scene scene = SmallScene(base + j, 10e-6);
+          v1::Scene scene = SmallScene(base + 0.25 * j, 10e-6);
           scene.mutable_controls()->set_progress_interval_s(10e-6 / 100);
           *req.mutable_scene() = scene;
           req.set_force(true);

@@ -55,10 +55,19 @@ for stage in "${stages[@]}"; do
       cmake -S . -B $dir -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${quick[@]}" -DLAMINATE_SANITIZE=thread "${launcher[@]}"
       # Only the server and client tests (and what they start): the solver's
       # own tests are single-process physics, covered by the ASan stage.
+      # The target list is read once: `cmake ... | grep -q` under pipefail
+      # failed whenever grep quit before cmake had written everything
+      # (SIGPIPE), and a target was then left out without a word (one CI run
+      # lost laminate_client_tests, 15 tests, that way).
       targets=()
+      help=$(cmake --build $dir --target help)
       for t in service_tests rest_server_tests fault_tests bad_input_tests rest_tests \
                laminate_client_tests load_test; do
-        cmake --build $dir --target help | grep -q "^$t:" && targets+=("$t")
+        if grep -q "^$t:" <<< "$help"; then
+          targets+=("$t")
+        else
+          echo "sanitizers: target $t is not in this build; its tests do not run under TSan"
+        fi
       done
       cmake --build $dir -j "$jobs" --target "${targets[@]}"
       logs=$root/$dir/sanitizer-logs

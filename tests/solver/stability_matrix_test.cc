@@ -134,7 +134,7 @@ TEST(StabilityMatrixTest, ResinTimes1e3) {
 // and its end curls in behind the sphere without crossing the search
 // window's ring (30-34 of 50 runs made 12-1 850 J; the node was found up to
 // 2 mm deep, solver/sphere_contact.h). After: 0 of 100. Here 13 speeds a
-// regime (the runs that failed before among them), 52 runs.
+// regime, 52 runs; before the fixes 2 and 18 of each regime's 26 made energy.
 TEST(StabilityMatrixTest, ContactsMakeNoEnergyAfterPerforation) {
   for (int regime = 0; regime < 2; ++regime) {
     int bad = 0, runs = 0;

@@ -30,12 +30,13 @@ void XRow(PlyState& p, int j, ElementRowFn fn, double dt, double* f, int stride)
   fn(p.ex, j, j * (nx - 1), nx - 1, ends, dt, f, f + stride, f + 2 * stride);
 }
 
-// eqs. (3), (2), (1) for node i of a row: the forces of the x-elements on
-// their b end (padded: ex[i - 1] is the element left of the node), of the
-// y-elements below and above the row. Returns the node's new motion.
-[[gnu::always_inline]] inline NodeMotion StepNode(const RowForces& f, int i, double x, double y,
-                                                  double z, double vx, double vy, double vz,
-                                                  double dtm, double dt) {
+// The velocity increment F dt/m of node i of a row (eqs. 3 and 2): the
+// forces of the x-elements on their b end (padded: ex[i - 1] is the element
+// left of the node), of the y-elements below and above the row.
+struct Increment {
+  double x, y, z;
+};
+[[gnu::always_inline]] inline Increment NodeIncrement(const RowForces& f, int i, double dtm) {
   const double* __restrict ex = f.fx;
   const double* __restrict ey = f.fx + f.stride;
   const double* __restrict ez = f.fx + 2 * f.stride;
@@ -45,12 +46,18 @@ void XRow(PlyState& p, int j, ElementRowFn fn, double dt, double* f, int stride)
   const double* __restrict ax = f.above;
   const double* __restrict ay = f.above + f.nx;
   const double* __restrict az = f.above + 2 * f.nx;
-  const double fx = ex[i - 1] - ex[i] + bx[i] - ax[i];
-  const double fy = ey[i - 1] - ey[i] + by[i] - ay[i];
-  const double fz = ez[i - 1] - ez[i] + bz[i] - az[i];
-  vx += fx * dtm;
-  vy += fy * dtm;
-  vz += fz * dtm;
+  return {(ex[i - 1] - ex[i] + bx[i] - ax[i]) * dtm, (ey[i - 1] - ey[i] + by[i] - ay[i]) * dtm,
+          (ez[i - 1] - ez[i] + bz[i] - az[i]) * dtm};
+}
+
+// eqs. (3), (2), (1) for node i of a row. Returns the node's new motion.
+[[gnu::always_inline]] inline NodeMotion StepNode(const RowForces& f, int i, double x, double y,
+                                                  double z, double vx, double vy, double vz,
+                                                  double dtm, double dt) {
+  const Increment d = NodeIncrement(f, i, dtm);
+  vx += d.x;
+  vy += d.y;
+  vz += d.z;
   return {x + vx * dt, y + vy * dt, z + vz * dt, vx, vy, vz};
 }
 
@@ -81,24 +88,6 @@ void NodeRow(PlyState& p, int j, const RowForces& f, double dt) {
       y[i] = 0.0;
     }
   }
-}
-
-// The velocity increment F dt/m of node i of a row (eqs. 3 and 2).
-struct Increment {
-  double x, y, z;
-};
-[[gnu::always_inline]] inline Increment NodeIncrement(const RowForces& f, int i, double dtm) {
-  const double* __restrict ex = f.fx;
-  const double* __restrict ey = f.fx + f.stride;
-  const double* __restrict ez = f.fx + 2 * f.stride;
-  const double* __restrict bx = f.below;
-  const double* __restrict by = f.below + f.nx;
-  const double* __restrict bz = f.below + 2 * f.nx;
-  const double* __restrict ax = f.above;
-  const double* __restrict ay = f.above + f.nx;
-  const double* __restrict az = f.above + 2 * f.nx;
-  return {(ex[i - 1] - ex[i] + bx[i] - ax[i]) * dtm, (ey[i - 1] - ey[i] + by[i] - ay[i]) * dtm,
-          (ez[i - 1] - ez[i] + bz[i] - az[i]) * dtm};
 }
 
 // Pair n = o + i of two bonded plies (a, the impact side, and b) in one step.

@@ -92,12 +92,12 @@ void SphereContact::BeforeStep(std::vector<PlyState>& plies, const ProjectileSta
                                double dt, bool sweep) {
   search_.clear();
   bool sweep_now = sweep && --steps_to_sweep_ <= 0;
-  double v2max = 0.0, spare = 0.0;
+  double v2max = 0.0, spare = 0.0;  // spare: the shortest element of the swept plies
   for (Window& w : windows_) {
     PlyState& p = plies[w.ply];
     if (sweep_now) {
       v2max = std::max(v2max, Sweep(p, w, proj));
-      spare = p.element_length_m;
+      spare = spare == 0.0 ? p.element_length_m : std::min(spare, p.element_length_m);
     }
     GrowIfNeeded(p, w, proj);
     const int i0 = std::max(0, w.i_centre - w.half), i1 = std::min(p.nx - 1, w.i_centre + w.half);
@@ -110,7 +110,6 @@ void SphereContact::BeforeStep(std::vector<PlyState>& plies, const ProjectileSta
     }
   }
   if (sweep_now) {
-    ++sweeps_;
     // The next sweep before any node covers the spare L at twice the fastest
     // in-plane speed (at least every step, at most every 1000).
     const double per_step = 2.0 * std::sqrt(v2max) * dt;

@@ -60,7 +60,6 @@ class SphereContact {
   // the whole plies are swept when due (see above).
   void BeforeStep(std::vector<PlyState>& plies, const ProjectileState& proj, double dt_s,
                   bool sweep);
-  int sweeps() const { return sweeps_; }
   // Push-out of every ply (in the windows of the last BeforeStep()), then
   // the projectile's velocity correction.
   ContactStepResult Apply(std::vector<PlyState>& plies, ProjectileState& proj, double dt_s);
@@ -85,7 +84,6 @@ class SphereContact {
   std::vector<SearchWindow> search_;
   std::vector<VelocityCorrection> corrections_;
   int steps_to_sweep_ = 0;
-  int sweeps_ = 0;
 };
 
 }  // namespace laminate::solver::internal

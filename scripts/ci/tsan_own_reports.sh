@@ -14,7 +14,9 @@ awk -v root="$root" '
     report = report $0 "\n"
     if ($1 ~ /^#[0-9]+$/ && frames < 2) {
       frames++
-      if (index($0, root "/") && $0 !~ /build-[a-z]+\/proto\// &&
+      # ccache with base_dir writes source paths relative to the build
+      # folder (../server/...), a plain build absolute ones: both are ours.
+      if ((index($0, root "/") || $0 ~ / (\.\.\/)+[a-z_]+\//) && $0 !~ /build-[a-z]+\/proto\// &&
           $0 ~ /\/(server|worker|client|proto_convert|solver|tests|bench)\//) ours = 1
     }
     if ($0 ~ /^  (Previous|Location|Mutex|Thread)/) frames = 2

@@ -18,12 +18,34 @@ namespace laminate::server {
 #if defined(__SANITIZE_THREAD__)
 extern "C" void __tsan_acquire(void* addr);
 extern "C" void __tsan_release(void* addr);
+extern "C" void AnnotateIgnoreReadsBegin(const char* file, int line);
+extern "C" void AnnotateIgnoreReadsEnd(const char* file, int line);
 inline void HandOff(const void* reactor) { __tsan_release(const_cast<void*>(reactor)); }
 inline void TakeOver(const void* reactor) { __tsan_acquire(const_cast<void*>(reactor)); }
 #else
 inline void HandOff(const void*) {}
 inline void TakeOver(const void*) {}
 #endif
+
+// HandOff, then reactor->StartWrite(message). gRPC serialises the message
+// inside StartWrite, after the HandOff, so the acquire in OnWriteDone does
+// not cover those reads, and TSan reported the next message's Clear() (on
+// another pool thread, after OnWriteDone) as racing with them. gRPC's
+// contract orders them: the message is read before the write is started and
+// must not change until OnWriteDone, which a reactor keeps (writing_ flags,
+// one write at a time). So this thread's reads are not recorded while
+// StartWrite runs; its writes still are.
+template <class Reactor, class Message>
+void StartWriteHandedOff(Reactor* reactor, const Message* message) {
+  HandOff(reactor);
+#if defined(__SANITIZE_THREAD__)
+  AnnotateIgnoreReadsBegin(__FILE__, __LINE__);
+#endif
+  reactor->StartWrite(message);
+#if defined(__SANITIZE_THREAD__)
+  AnnotateIgnoreReadsEnd(__FILE__, __LINE__);
+#endif
+}
 
 }  // namespace laminate::server
 

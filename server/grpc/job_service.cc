@@ -169,9 +169,11 @@ void WatchCall::Act(Action action, const grpc::Status& status) {
     reactor = reactor_;
   }
   if (reactor == nullptr) return;
-  HandOff(reactor);
-  if (action == Action::kWrite) reactor->StartWrite(&event_);
-  if (action == Action::kFinish) reactor->Finish(status);
+  if (action == Action::kWrite) StartWriteHandedOff(reactor, &event_);
+  if (action == Action::kFinish) {
+    HandOff(reactor);
+    reactor->Finish(status);
+  }
 }
 
 void WatchCall::WriteDone(bool ok) {
@@ -269,8 +271,7 @@ class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk>
       End(grpc::Status::OK);
       return;
     }
-    HandOff(this);
-    StartWrite(&chunk_);
+    StartWriteHandedOff(this, &chunk_);
   }
   // Nothing may touch the reactor after Finish: OnDone may already run.
   void End(const grpc::Status& status) {

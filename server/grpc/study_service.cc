@@ -67,8 +67,7 @@ class StudyWatchReactor final : public grpc::ServerWriteReactor<v1::StudyEvent> 
     event_ = std::move(event);
     writing_ = true;
     lock.unlock();
-    HandOff(this);
-    StartWrite(&event_);
+    StartWriteHandedOff(this, &event_);
     lock.lock();
     cv_.wait(lock, [&] { return !writing_; });
     return !cancelled_;

@@ -467,6 +467,52 @@ TEST_F(ServiceTest, InvalidSceneIsRejectedNamingTheField) {
   EXPECT_EQ(jobs_->GetJob(&ctx, get, &job).error_code(), grpc::StatusCode::NOT_FOUND);
 }
 
+// Streams that end at once: a watch or a series read of a job that does not
+// exist is finished before gRPC has set the reactor up (the path where a
+// reactor's OnDone can come from gRPC's own set-up thread). Every one must
+// end NOT_FOUND, none may hang, and the server must stay up; under TSan this
+// is also the load that showed gRPC's uninstrumented hand-off (tsan.supp).
+TEST_F(ServiceTest, ManyStreamsOfMissingJobsEndNotFoundAndTheServerStaysUp) {
+  StartServer(0);
+  constexpr int kThreads = 8, kEach = 40;
+  std::atomic<int> not_found{0}, other{0};
+  std::vector<std::thread> clients;
+  for (int t = 0; t < kThreads; ++t) {
+    clients.emplace_back([&, t] {
+      for (int k = 0; k < kEach; ++k) {
+        const std::string id = absl::StrCat("j-missing-", t, "-", k);
+        grpc::ClientContext ctx;
+        ctx.set_deadline(DeadlineFromNow(30));
+        grpc::Status s;
+        if (k % 2 == 0) {
+          v1::WatchJobRequest req;
+          req.set_id(id);
+          auto reader = jobs_->WatchJob(&ctx, req);
+          v1::JobEvent ev;
+          while (reader->Read(&ev)) {
+          }
+          s = reader->Finish();
+        } else {
+          v1::GetTimeSeriesRequest req;
+          req.set_id(id);
+          auto reader = jobs_->GetTimeSeries(&ctx, req);
+          v1::TimeSeriesChunk chunk;
+          while (reader->Read(&chunk)) {
+          }
+          s = reader->Finish();
+        }
+        (s.error_code() == grpc::StatusCode::NOT_FOUND ? not_found : other)++;
+      }
+    });
+  }
+  for (auto& c : clients) c.join();
+  EXPECT_EQ(not_found.load(), kThreads * kEach);
+  EXPECT_EQ(other.load(), 0);
+  // Still serving.
+  const Job job = SubmitOk(SmallScene());
+  EXPECT_EQ(GetJob(job.id()).id(), job.id());
+}
+
 TEST_F(ServiceTest, EightClientsFiftyJobsEachNoneLostOrDuplicated) {
   StartServer(2);
   constexpr int kClients = 8, kJobs = 50;

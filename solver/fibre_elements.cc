@@ -112,18 +112,19 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
     if constexpr (kViscous) {
       const double de = eps - eps_old[k];
       const double q = sigma > 0.0 ? visc_over_dt * de : 0.0;  // taut elements only
-      t_art[k] = volume * f * q * de;
+      t_art[k] = f * q * de;  // x volume after the row sum
       sigma += q;
       if constexpr (kKind != Kind::kZenerExp) eps_old[k] = eps;
     }
     if constexpr (kKind != Kind::kElastic) {
-      // Dashpot work mu2 (d eps2/dt)^2 dt per unit volume (>= 0).
+      // Dashpot work mu2 (d eps2/dt)^2 dt per unit volume (>= 0); the
+      // row's constant volume mu2/dt is applied once, to the row sum.
       const double de2 = e2_new - e2_old;
-      t_diss[k] = volume * f * mu2_over_dt * de2 * de2;
+      t_diss[k] = f * de2 * de2;
       eps2[k] = e2_new;
     }
     if constexpr (kKind == Kind::kZenerExp) eps_old[k] = eps;
-    if constexpr (kEnergy) t_stored[k] = volume * f * EnergyDensity<kKind>(law.modulus, zp, eps, e2_new);
+    if constexpr (kEnergy) t_stored[k] = f * EnergyDensity<kKind>(law.modulus, zp, eps, e2_new);
     // Force on end b: -T d/len; T = sigma A f. len > 0 unless two nodes
     // coincide, where eps = -1 gives sigma = 0.
     const double t_over_len = sigma * area * f / std::max(len, 1e-300);
@@ -136,9 +137,11 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
     }
   }
   constexpr bool kZener = kKind != Kind::kElastic;
-  if constexpr (kZener) set.rows.dissipated_j[row] += SumRow(t_diss, n);
-  if constexpr (kViscous) set.rows.artificial_j[row] += SumRow(t_art, n);
-  if constexpr (kEnergy) set.rows.stored_j[row] = SumRow(t_stored, n);
+  // The tallies are per unit volume (all of a set's elements have one
+  // volume): the constant factors are applied to the row sums, not per element.
+  if constexpr (kZener) set.rows.dissipated_j[row] += volume * mu2_over_dt * SumRow(t_diss, n);
+  if constexpr (kViscous) set.rows.artificial_j[row] += volume * SumRow(t_art, n);
+  if constexpr (kEnergy) set.rows.stored_j[row] = volume * SumRow(t_stored, n);
 
   if constexpr (kFail) {
     if (over) {  // rare: find the elements and flag them failed

@@ -27,6 +27,14 @@ inline void HandOff(const void*) {}
 inline void TakeOver(const void*) {}
 #endif
 
+// Streaming reactors start nothing on another thread
+// (the pool's Open, a watch thread) until OnSendInitialMetadataDone, which
+// gRPC calls only after it has bound the reactor. An operation started
+// earlier waits in gRPC's backlog and is replayed by gRPC's own set-up
+// thread, which then serialises the first message with no order TSan can
+// see against the reactor's next write of it (under TSan the unary calls'
+// backlog replays showed up 29 times in one stage run).
+
 // HandOff, then reactor->StartWrite(message). gRPC serialises the message
 // inside StartWrite, after the HandOff, so the acquire in OnWriteDone does
 // not cover those reads, and TSan reported the next message's Clear() (on

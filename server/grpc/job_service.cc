@@ -59,11 +59,21 @@ class WatchReactor final : public grpc::ServerWriteReactor<v1::JobEvent> {
  public:
   WatchReactor(JobManager* manager, ThreadPool* pool, const Authenticator* auth,
                std::string authorization, const v1::WatchJobRequest* request)
-      : call_(std::make_shared<WatchCall>(this, manager, pool)) {
+      : call_(std::make_shared<WatchCall>(this, manager, pool)), pool_(pool), auth_(auth),
+        authorization_(std::move(authorization)), request_(*request) {
+    // The watch opens once the headers are out (why: server/common/tsan_handoff.h).
+    StartSendInitialMetadata();
+    HandOff(this);
+  }
+  void OnSendInitialMetadataDone(bool ok) override {
+    TakeOver(this);
+    if (!ok) {
+      call_->Cancel();
+      return;
+    }
     std::shared_ptr<WatchCall> call = call_;
-    v1::WatchJobRequest copy = *request;
-    pool->Schedule([call, copy, auth, authorization = std::move(authorization)] {
-      call->Open(auth, authorization, copy);
+    pool_->Schedule([call, auth = auth_, authorization = authorization_, request = request_] {
+      call->Open(auth, authorization, request);
     });
     HandOff(this);
   }
@@ -85,6 +95,10 @@ class WatchReactor final : public grpc::ServerWriteReactor<v1::JobEvent> {
 
  private:
   std::shared_ptr<WatchCall> call_;
+  ThreadPool* const pool_;
+  const Authenticator* const auth_;
+  const std::string authorization_;
+  const v1::WatchJobRequest request_;
 };
 
 void WatchCall::Open(const Authenticator* auth, const std::string& authorization,
@@ -220,8 +234,17 @@ class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk>
                 std::string authorization, const v1::GetTimeSeriesRequest* request)
       : manager_(manager), pool_(pool), auth_(auth), authorization_(std::move(authorization)),
         request_(*request) {
-    pool_->Schedule([this] { Open(); });
+    // Opens once the headers are out (why: server/common/tsan_handoff.h).
+    StartSendInitialMetadata();
     HandOff(this);
+  }
+  void OnSendInitialMetadataDone(bool ok) override {
+    TakeOver(this);
+    if (!ok) {
+      End(grpc::Status::CANCELLED);
+      return;
+    }
+    pool_->Schedule([this] { Open(); });
   }
   void OnWriteDone(bool ok) override {
     TakeOver(this);

@@ -22,6 +22,16 @@ class StudyWatchReactor final : public grpc::ServerWriteReactor<v1::StudyEvent> 
                     std::string id, int64_t after_sequence)
       : manager_(manager), auth_(auth), authorization_(std::move(authorization)),
         id_(std::move(id)), sequence_(after_sequence) {
+    // The watch thread starts once the headers are out (why: server/common/tsan_handoff.h).
+    StartSendInitialMetadata();
+    HandOff(this);
+  }
+  void OnSendInitialMetadataDone(bool ok) override {
+    TakeOver(this);
+    if (!ok) {
+      End(grpc::Status::CANCELLED);
+      return;
+    }
     // Under the lock: the watch may end, and OnDone read thread_, before
     // this assignment would otherwise be seen.
     std::lock_guard<std::mutex> lock(mu_);
@@ -47,8 +57,10 @@ class StudyWatchReactor final : public grpc::ServerWriteReactor<v1::StudyEvent> 
       std::lock_guard<std::mutex> lock(mu_);
       watch = std::move(thread_);
     }
-    // OnDone may run inline in Finish on the watch thread itself.
-    if (watch.get_id() == std::this_thread::get_id()) {
+    // OnDone may run inline in Finish on the watch thread itself; there is
+    // no thread when the headers could not be sent.
+    if (!watch.joinable()) {
+    } else if (watch.get_id() == std::this_thread::get_id()) {
       watch.detach();
     } else {
       watch.join();

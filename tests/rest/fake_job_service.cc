@@ -81,7 +81,25 @@ class SeriesWriter final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk> 
 class FakeJobService::Watcher final
     : public grpc::ServerWriteReactor<v1::JobEvent> {
  public:
-  explicit Watcher(FakeJobService* service) : service_(service) { server::HandOff(this); }
+  // Writes nothing before the headers are out, as the real service
+  // (server/common/tsan_handoff.h says why).
+  explicit Watcher(FakeJobService* service) : service_(service) {
+    StartSendInitialMetadata();
+    server::HandOff(this);
+  }
+  void OnSendInitialMetadataDone(bool ok) override {
+    server::TakeOver(this);
+    {
+      server::MutexLock lock(&mu_);
+      headers_sent_ = true;
+      if (!ok) {
+        queue_.clear();
+        finish_pending_ = true;
+        finish_status_ = grpc::Status(grpc::StatusCode::CANCELLED, "gone");
+      }
+    }
+    Pump();
+  }
 
   void Push(v1::JobEvent event) {
     {
@@ -148,7 +166,7 @@ class FakeJobService::Watcher final
     grpc::Status status;
     {
       server::MutexLock lock(&mu_);
-      if (finished_ || writing_) return;
+      if (!headers_sent_ || finished_ || writing_) return;
       if (!queue_.empty()) {
         current_ = std::move(queue_.front());
         queue_.pop_front();
@@ -160,14 +178,17 @@ class FakeJobService::Watcher final
         action = kFinish;
       }
     }
-    if (action != kNone) server::HandOff(this);
-    if (action == kWrite) StartWrite(&current_);
-    if (action == kFinish) Finish(status);
+    if (action == kWrite) server::StartWriteHandedOff(this, &current_);
+    if (action == kFinish) {
+      server::HandOff(this);
+      Finish(status);
+    }
   }
 
   FakeJobService* const service_;
   server::Mutex mu_;
   std::deque<v1::JobEvent> queue_ ABSL_GUARDED_BY(mu_);
+  bool headers_sent_ ABSL_GUARDED_BY(mu_) = false;
   bool writing_ ABSL_GUARDED_BY(mu_) = false;
   bool finish_pending_ ABSL_GUARDED_BY(mu_) = false;
   bool finished_ ABSL_GUARDED_BY(mu_) = false;

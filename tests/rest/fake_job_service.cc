@@ -81,25 +81,7 @@ class SeriesWriter final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk> 
 class FakeJobService::Watcher final
     : public grpc::ServerWriteReactor<v1::JobEvent> {
  public:
-  // Writes nothing before the headers are out, as the real service
-  // (server/common/tsan_handoff.h says why).
-  explicit Watcher(FakeJobService* service) : service_(service) {
-    StartSendInitialMetadata();
-    server::HandOff(this);
-  }
-  void OnSendInitialMetadataDone(bool ok) override {
-    server::TakeOver(this);
-    {
-      server::MutexLock lock(&mu_);
-      headers_sent_ = true;
-      if (!ok) {
-        queue_.clear();
-        finish_pending_ = true;
-        finish_status_ = grpc::Status(grpc::StatusCode::CANCELLED, "gone");
-      }
-    }
-    Pump();
-  }
+  explicit Watcher(FakeJobService* service) : service_(service) { server::HandOff(this); }
 
   void Push(v1::JobEvent event) {
     {
@@ -166,7 +148,7 @@ class FakeJobService::Watcher final
     grpc::Status status;
     {
       server::MutexLock lock(&mu_);
-      if (!headers_sent_ || finished_ || writing_) return;
+      if (finished_ || writing_) return;
       if (!queue_.empty()) {
         current_ = std::move(queue_.front());
         queue_.pop_front();
@@ -188,7 +170,6 @@ class FakeJobService::Watcher final
   FakeJobService* const service_;
   server::Mutex mu_;
   std::deque<v1::JobEvent> queue_ ABSL_GUARDED_BY(mu_);
-  bool headers_sent_ ABSL_GUARDED_BY(mu_) = false;
   bool writing_ ABSL_GUARDED_BY(mu_) = false;
   bool finish_pending_ ABSL_GUARDED_BY(mu_) = false;
   bool finished_ ABSL_GUARDED_BY(mu_) = false;

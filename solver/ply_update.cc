@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <vector>
 
 #include "solver/bonds.h"
 #include "solver/pair_merge.h"
@@ -99,13 +100,13 @@ void NodeRow(PlyState& p, int j, const RowForces& f, double dt) {
 // eq. (8) tests. A pair that is not bonded, deferred (bonded = 2, merged
 // after the push-out) or whose bond breaks here moves as two free nodes.
 // kClampX / kClampY: the node lies on the mirror plane x = 0 / y = 0.
-// Returns whether the bond broke.
+// Returns whether the bond broke; the caller flags it (bonded = 0).
 template <bool kHalf, bool kClampX, bool kClampY>
 [[gnu::always_inline]] inline bool StepBondedPair(const PairArrays& p, const RowForces& fa,
                                                   const RowForces& fb, const double* dtma,
                                                   const double* dtmb, const double* wa,
-                                                  const double* wb, double* bonded, int o, int i,
-                                                  bool both, double d2max, double dt) {
+                                                  const double* wb, const double* bonded, int o,
+                                                  int i, bool both, double d2max, double dt) {
   const int n = o + i;
   const Increment da = NodeIncrement(fa, i, dtma[n]);
   const Increment db = NodeIncrement(fb, i, dtmb[n]);
@@ -117,7 +118,6 @@ template <bool kHalf, bool kClampX, bool kClampY>
   const double sz = (db.z - da.z) * dt;
   const bool breaks = is_bonded & SeparationBreaks(sx, sy, sz, both, d2max);
   const bool merge = is_bonded & !breaks;
-  bonded[n] = SelectBits(breaks, 0.0, state);
   const double ca = kHalf ? 0.5 : wa[n], cb = kHalf ? 0.5 : wb[n];
   const double mx = kHalf ? 0.5 * (da.x + db.x) : ca * da.x + cb * db.x;
   const double my = kHalf ? 0.5 * (da.y + db.y) : ca * da.y + cb * db.y;
@@ -138,42 +138,52 @@ template <bool kHalf, bool kClampX, bool kClampY>
   return breaks;
 }
 
+// `brk`: nx flags of scratch. Which pairs broke is kept there, in cache, and
+// the bond flags are written only where a bond broke (rare): storing them
+// back every step cost a write stream of 8 B per pair, 6-8 % of the step on
+// a 2 M-node target (BENCHMARKS.md).
 template <bool kHalf, bool kClampY>
 void BondedPairRowAs(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both, int j,
-                     const RowForces& fa, const RowForces& fb, double dt) {
+                     const RowForces& fa, const RowForces& fb, double dt, int64_t* __restrict brk) {
   const PairArrays p = Arrays(pa, pb);
   const double d2max = bi.delta_debond_m * bi.delta_debond_m;
   const double* __restrict dtma = pa.dt_over_m.data();
   const double* __restrict dtmb = pb.dt_over_m.data();
   const double* __restrict wa = bi.merge_wa.data();
   const double* __restrict wb = bi.merge_wb.data();
-  double* __restrict bonded = bi.bonded.data();
+  const double* __restrict bonded = bi.bonded.data();
   const int nx = pa.nx, o = j * nx;
   int i0 = 0;
   int64_t broke = 0;  // 64-bit lanes, as the doubles
   if (pa.sym_x) {
-    broke |= StepBondedPair<kHalf, true, kClampY>(p, fa, fb, dtma, dtmb, wa, wb, bonded, o, 0,
+    brk[0] = StepBondedPair<kHalf, true, kClampY>(p, fa, fb, dtma, dtmb, wa, wb, bonded, o, 0,
                                                   both, d2max, dt);
+    broke |= brk[0];
     i0 = 1;
   }
 #pragma GCC ivdep
-  for (int i = i0; i < nx; ++i)
-    broke |= static_cast<int64_t>(StepBondedPair<kHalf, false, kClampY>(
+  for (int i = i0; i < nx; ++i) {
+    brk[i] = static_cast<int64_t>(StepBondedPair<kHalf, false, kClampY>(
         p, fa, fb, dtma, dtmb, wa, wb, bonded, o, i, both, d2max, dt));
-  if (broke) bi.row_new_debond[j] = 1;
+    broke |= brk[i];
+  }
+  if (!broke) return;
+  bi.row_new_debond[j] = 1;
+  for (int i = 0; i < nx; ++i)
+    if (brk[i]) bi.bonded[o + i] = 0.0;
 }
 
 // Row j of two bonded plies on one grid, moved and merged in one pass (each
 // pair loaded and stored once, and a bonded pair updated as one node).
 void BondedPairRow(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both, int j,
-                   const RowForces& fa, const RowForces& fb, double dt) {
+                   const RowForces& fa, const RowForces& fb, double dt, int64_t* brk) {
   const bool clamp_y = pa.sym_y && j == 0;
   if (bi.merge_weights_half) {
-    clamp_y ? BondedPairRowAs<true, true>(pa, pb, bi, both, j, fa, fb, dt)
-            : BondedPairRowAs<true, false>(pa, pb, bi, both, j, fa, fb, dt);
+    clamp_y ? BondedPairRowAs<true, true>(pa, pb, bi, both, j, fa, fb, dt, brk)
+            : BondedPairRowAs<true, false>(pa, pb, bi, both, j, fa, fb, dt, brk);
   } else {
-    clamp_y ? BondedPairRowAs<false, true>(pa, pb, bi, both, j, fa, fb, dt)
-            : BondedPairRowAs<false, false>(pa, pb, bi, both, j, fa, fb, dt);
+    clamp_y ? BondedPairRowAs<false, true>(pa, pb, bi, both, j, fa, fb, dt, brk)
+            : BondedPairRowAs<false, false>(pa, pb, bi, both, j, fa, fb, dt, brk);
   }
 }
 
@@ -239,6 +249,7 @@ void PlyUpdater::Init(std::vector<PlyState>* plies, std::vector<BondedInterface>
       s.fy_a.assign(n, 0.0);
       s.fy_b.assign(n, 0.0);
       s.zeros.assign(n, 0.0);
+      s.breaks.assign(max_nx, 0);
     }
   }
 }
@@ -292,7 +303,7 @@ void PlyUpdater::RunBlock(const Block& b, std::vector<Scratch>& s, double dt, bo
     for (int j = b.j0; j < b.j1; ++j) {
       const RowForces fa = Elements(b.ply0, j, b, s[0], dt, energy);
       const RowForces fb = Elements(b.ply0 + 1, j, b, s[1], dt, energy);
-      BondedPairRow(pa, pb, bi, bond_both_directions_, j, fa, fb, dt);
+      BondedPairRow(pa, pb, bi, bond_both_directions_, j, fa, fb, dt, s[0].breaks.data());
     }
     return;
   }

@@ -15,6 +15,7 @@
 #ifndef LAMINATE_SOLVER_PLY_UPDATE_H_
 #define LAMINATE_SOLVER_PLY_UPDATE_H_
 
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -61,6 +62,7 @@ class PlyUpdater {
   // row's.
   struct Scratch {
     std::vector<double> fx, fy_a, fy_b, zeros;  // 3 * (nx + 1)
+    std::vector<int64_t> breaks;                // nx: bonds broken in a row
     const double* below = nullptr;
     int next_own = 0;
   };

@@ -13,7 +13,8 @@
 //       element length (default 0.25 mm on 250 mm: 2 plies x 1001^2 nodes),
 //       N steps: memory per node (peak RSS / nodes), wall per step for each
 //       thread count, speed-up, and a hash of the series and summary (equal
-//       for any thread count)
+//       for any thread count); then two 1-thread runs side by side, whose
+//       speed-up is the host's ceiling for two threads at that minute
 //   scaling_bench growth SCENE.json [--time S]
 //       time per run to a fixed simulated time against node count at 1 mm
 //       (target 1/2, 1, 2 x the scene's in each direction) and against
@@ -44,6 +45,7 @@
 #include <functional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "proto_convert/scene_convert.h"
@@ -263,23 +265,44 @@ void Large(const Args& a) {
   std::printf("| threads | nodes | wall per step ms (median of %d) | ns per node-step | speed-up | "
               "CPU per step ms (all threads) | result hash |\n|---|---|---|---|---|---|---|\n",
               a.repeats);
-  double base = 0;
+  // Interleaved: each repeat runs every thread count, then two independent
+  // 1-thread runs side by side. The pair's speed-up (2 x the 1-thread time
+  // over the pair's time) is what the host gives two threads that share
+  // nothing at that minute: the ceiling for the 2-thread row beside it.
+  const size_t nt = a.threads.size();
+  std::vector<std::vector<double>> w(nt + 1), c(nt + 1);
+  std::vector<uint64_t> h(nt + 1, 0);
   long nodes = 0;
-  for (double t : a.threads) {
-    std::vector<double> w, c;
-    uint64_t h = 0;
-    for (int k = 0; k < a.repeats; ++k) {
-      Run r = RunScene(s, static_cast<int>(t));
+  for (int k = 0; k < a.repeats; ++k) {
+    for (size_t t = 0; t < nt; ++t) {
+      Run r = RunScene(s, static_cast<int>(a.threads[t]));
       nodes = r.result.summary.nodes;
-      w.push_back(r.wall_s / static_cast<double>(r.result.summary.steps));
-      c.push_back(r.cpu_s / static_cast<double>(r.result.summary.steps));
-      h = ResultHash(r.result);
+      w[t].push_back(r.wall_s / static_cast<double>(r.result.summary.steps));
+      c[t].push_back(r.cpu_s / static_cast<double>(r.result.summary.steps));
+      h[t] = ResultHash(r.result);
     }
-    const double m = Median(w);
-    if (base == 0) base = m;
-    std::printf("| %.0f | %ld | %.3f | %.2f | %.2f | %.3f | %016llx |\n", t, nodes, m * 1e3,
-                m * 1e9 / nodes, base / m, Median(c) * 1e3, static_cast<unsigned long long>(h));
+    Run pair[2];
+    std::thread other([&] { pair[1] = RunScene(s, 1); });
+    pair[0] = RunScene(s, 1);
+    other.join();
+    const double steps = static_cast<double>(pair[0].result.summary.steps);
+    w[nt].push_back(std::max(pair[0].wall_s, pair[1].wall_s) / steps);
+    c[nt].push_back(0.5 * (pair[0].wall_s + pair[1].wall_s) / steps);  // mean of the two
+    h[nt] = ResultHash(pair[0].result) == ResultHash(pair[1].result) ? ResultHash(pair[0].result) : 0;
   }
+  const double base = Median(w[0]);
+  for (size_t t = 0; t < nt; ++t) {
+    const double m = Median(w[t]);
+    std::printf("| %.0f | %ld | %.3f | %.2f | %.2f | %.3f | %016llx |\n", a.threads[t], nodes,
+                m * 1e3, m * 1e9 / nodes, base / m, Median(c[t]) * 1e3,
+                static_cast<unsigned long long>(h[t]));
+  }
+  // Two whole runs in the pair's time: speed-up 2 x base / (the slower one).
+  const double mp = Median(w[nt]);
+  std::printf("| 2 x 1, side by side (each its own run) | 2 x %ld | %.3f (slower of the two) | "
+              "%.2f | %.2f (host ceiling) | %.3f (wall, mean of the two) | %016llx |\n",
+              nodes, mp * 1e3, mp * 1e9 / nodes, 2 * base / mp, Median(c[nt]) * 1e3,
+              static_cast<unsigned long long>(h[nt]));
   const double rss_run = PeakRssMiB();
   std::printf("peak RSS: %.1f MiB before, %.1f MiB built, %.1f MiB after the runs; "
               "(built - before) / nodes = %.0f bytes per node, peak / nodes = %.0f bytes per node\n",

@@ -29,7 +29,8 @@ inline void TakeOver(const void*) {}
 
 // Streaming reactors start nothing on another thread
 // (the pool's Open, a watch thread) until OnSendInitialMetadataDone, which
-// gRPC calls only after it has bound the reactor. An operation started
+// gRPC calls only after it has bound the reactor
+// (server/grpc/headers_first_reactor.h). An operation started
 // earlier waits in gRPC's backlog and is replayed by gRPC's own set-up
 // thread, which then serialises the first message with no order TSan can
 // see against the reactor's next write of it (under TSan the unary calls'

@@ -5,6 +5,7 @@
 #include <mutex>
 
 #include "server/common/tsan_handoff.h"
+#include "server/grpc/headers_first_reactor.h"
 #include "server/grpc/status_mapping.h"
 #include "server/grpc/unary.h"
 #include "server/plots/job_plots.h"
@@ -55,28 +56,22 @@ class WatchCall : public std::enable_shared_from_this<WatchCall> {
   bool cancelled_ = false;
 };
 
-class WatchReactor final : public grpc::ServerWriteReactor<v1::JobEvent> {
+class WatchReactor final : public HeadersFirstWriteReactor<v1::JobEvent> {
  public:
   WatchReactor(JobManager* manager, ThreadPool* pool, const Authenticator* auth,
                std::string authorization, const v1::WatchJobRequest* request)
       : call_(std::make_shared<WatchCall>(this, manager, pool)), pool_(pool), auth_(auth),
         authorization_(std::move(authorization)), request_(*request) {
-    // The watch opens once the headers are out (why: server/common/tsan_handoff.h).
-    StartSendInitialMetadata();
-    HandOff(this);
+    SendHeaders();
   }
-  void OnSendInitialMetadataDone(bool ok) override {
-    TakeOver(this);
-    if (!ok) {
-      call_->Cancel();
-      return;
-    }
+  void Start() override {
     std::shared_ptr<WatchCall> call = call_;
     pool_->Schedule([call, auth = auth_, authorization = authorization_, request = request_] {
       call->Open(auth, authorization, request);
     });
     HandOff(this);
   }
+  void HeadersFailed() override { call_->Cancel(); }
   void OnWriteDone(bool ok) override {
     TakeOver(this);
     call_->WriteDone(ok);
@@ -228,31 +223,23 @@ void WatchCall::Cancel() {
 
 // --- GetTimeSeries ----------------------------------------------------------
 
-class SeriesReactor final : public grpc::ServerWriteReactor<v1::TimeSeriesChunk> {
+class SeriesReactor final : public HeadersFirstWriteReactor<v1::TimeSeriesChunk> {
  public:
   SeriesReactor(JobManager* manager, ThreadPool* pool, const Authenticator* auth,
                 std::string authorization, const v1::GetTimeSeriesRequest* request)
       : manager_(manager), pool_(pool), auth_(auth), authorization_(std::move(authorization)),
         request_(*request) {
-    // Opens once the headers are out (why: server/common/tsan_handoff.h).
-    StartSendInitialMetadata();
-    HandOff(this);
+    SendHeaders();
   }
-  void OnSendInitialMetadataDone(bool ok) override {
-    TakeOver(this);
-    if (!ok) {
-      End(grpc::Status::CANCELLED);
-      return;
-    }
-    pool_->Schedule([this] { Open(); });
-  }
+  void Start() override { pool_->Schedule([this] { Open(); }); }
+  void HeadersFailed() override { End(grpc::Status::CANCELLED); }
   void OnWriteDone(bool ok) override {
     TakeOver(this);
-    if (!ok) {
+    if (ok) {
+      pool_->Schedule([this] { Next(); });
+    } else {
       End(grpc::Status::CANCELLED);
-      return;
     }
-    pool_->Schedule([this] { Next(); });
   }
   void OnCancel() override {
     TakeOver(this);

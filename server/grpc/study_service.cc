@@ -8,6 +8,7 @@
 
 #include "google/protobuf/util/time_util.h"
 #include "server/common/tsan_handoff.h"
+#include "server/grpc/headers_first_reactor.h"
 #include "server/grpc/status_mapping.h"
 #include "server/grpc/unary.h"
 
@@ -16,27 +17,21 @@ namespace {
 
 // One WatchStudy call: its own thread polls the study (woken by the
 // manager's change notifications) and writes one event at a time.
-class StudyWatchReactor final : public grpc::ServerWriteReactor<v1::StudyEvent> {
+class StudyWatchReactor final : public HeadersFirstWriteReactor<v1::StudyEvent> {
  public:
   StudyWatchReactor(StudyManager* manager, const Authenticator* auth, std::string authorization,
                     std::string id, int64_t after_sequence)
       : manager_(manager), auth_(auth), authorization_(std::move(authorization)),
         id_(std::move(id)), sequence_(after_sequence) {
-    // The watch thread starts once the headers are out (why: server/common/tsan_handoff.h).
-    StartSendInitialMetadata();
-    HandOff(this);
+    SendHeaders();
   }
-  void OnSendInitialMetadataDone(bool ok) override {
-    TakeOver(this);
-    if (!ok) {
-      End(grpc::Status::CANCELLED);
-      return;
-    }
+  void Start() override {
     // Under the lock: the watch may end, and OnDone read thread_, before
     // this assignment would otherwise be seen.
     std::lock_guard<std::mutex> lock(mu_);
     thread_ = std::thread([this] { Run(); });
   }
+  void HeadersFailed() override { End(grpc::Status::CANCELLED); }
   void OnWriteDone(bool ok) override {
     TakeOver(this);
     std::lock_guard<std::mutex> lock(mu_);

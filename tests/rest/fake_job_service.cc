@@ -118,6 +118,7 @@ class FakeJobService::Watcher final
     {
       server::MutexLock lock(&mu_);
       writing_ = false;
+      if (ok) service_->events_written_.fetch_add(1);
       if (!ok) {
         queue_.clear();
         finish_pending_ = true;
@@ -279,6 +280,8 @@ void FakeJobService::EndWatchers() {
   server::MutexLock lock(&mu_);
   for (Watcher* watcher : watchers_) watcher->EndWith(grpc::Status::OK);
 }
+
+int FakeJobService::events_written() { return events_written_.load(); }
 
 int FakeJobService::watcher_count() {
   server::MutexLock lock(&mu_);

@@ -4,6 +4,7 @@
 #ifndef LAMINATE_TESTS_REST_FAKE_JOB_SERVICE_H_
 #define LAMINATE_TESTS_REST_FAKE_JOB_SERVICE_H_
 
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -42,6 +43,9 @@ class FakeJobService final : public v1::JobService::CallbackService {
   // Ends every open WatchJob stream with OK before the job's end (a drain).
   void EndWatchers();
   int watcher_count();
+  // Events every watcher has written so far (each write completed by gRPC,
+  // so it reaches the client before any later end of its stream).
+  int events_written();
   // GetTimeSeries fails with INTERNAL after this many chunks (-1: never).
   void set_series_failure_after(int chunks);
   // Replaces the stored time series of a job.
@@ -100,6 +104,7 @@ class FakeJobService final : public v1::JobService::CallbackService {
   std::map<std::string, Entry> jobs_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, std::string> by_request_id_ ABSL_GUARDED_BY(mu_);
   std::set<Watcher*> watchers_ ABSL_GUARDED_BY(mu_);
+  std::atomic<int> events_written_{0};
   std::multimap<std::string, Watcher*> watcher_jobs_ ABSL_GUARDED_BY(mu_);
   int next_id_ ABSL_GUARDED_BY(mu_) = 1;
   std::string last_authorization_ ABSL_GUARDED_BY(mu_);

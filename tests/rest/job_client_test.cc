@@ -212,7 +212,9 @@ TEST_F(JobClientTest, TimeSeriesInChunks) {
   int chunks = 0;
   int values = 0;
   absl::Status status = client_->GetTimeSeries(request, [&](const v1::TimeSeriesChunk& c) {
-    if (chunks++ == 0) EXPECT_EQ(c.columns_size(), 2);
+    if (chunks++ == 0) {
+      EXPECT_EQ(c.columns_size(), 2);
+    }
     values += c.values_size();
     return true;
   });

@@ -582,10 +582,11 @@ TEST_F(RestGatewayTest, BrokenEventStreamEndsWithAnErrorEvent) {
   std::string id = fake().CreateJob(Job::RUNNING);  // 1, 2
   std::vector<SseFrame> frames;
   std::thread reader([&] { frames = ReadEvents("/v1/jobs/" + id + "/events", 100); });
-  for (int i = 0; i < 1000 && fake().watcher_count() == 0; ++i) {
+  // Both events written (the drop clears what is still queued), then the drop.
+  for (int i = 0; i < 1000 && fake().events_written() < 2; ++i) {
     absl::SleepFor(absl::Milliseconds(10));
   }
-  absl::SleepFor(absl::Milliseconds(100));
+  EXPECT_EQ(fake().events_written(), 2);
   fake().DropWatchers();
   reader.join();
   ASSERT_EQ(frames.size(), 3u);

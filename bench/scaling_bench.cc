@@ -273,6 +273,7 @@ void Large(const Args& a) {
   std::vector<std::vector<double>> w(nt + 1), c(nt + 1);
   std::vector<uint64_t> h(nt + 1, 0);
   long nodes = 0;
+  double rss_one = 0;
   for (int k = 0; k < a.repeats; ++k) {
     for (size_t t = 0; t < nt; ++t) {
       Run r = RunScene(s, static_cast<int>(a.threads[t]));
@@ -281,6 +282,7 @@ void Large(const Args& a) {
       c[t].push_back(r.cpu_s / static_cast<double>(r.result.summary.steps));
       h[t] = ResultHash(r.result);
     }
+    if (k == 0) rss_one = PeakRssMiB();  // before two models are alive at once
     Run pair[2];
     std::thread other([&] { pair[1] = RunScene(s, 1); });
     pair[0] = RunScene(s, 1);
@@ -304,10 +306,11 @@ void Large(const Args& a) {
               nodes, mp * 1e3, mp * 1e9 / nodes, 2 * base / mp, Median(c[nt]) * 1e3,
               static_cast<unsigned long long>(h[nt]));
   const double rss_run = PeakRssMiB();
-  std::printf("peak RSS: %.1f MiB before, %.1f MiB built, %.1f MiB after the runs; "
-              "(built - before) / nodes = %.0f bytes per node, peak / nodes = %.0f bytes per node\n",
-              rss0, rss_built, rss_run, (rss_built - rss0) * 1048576.0 / nodes,
-              rss_run * 1048576.0 / nodes);
+  std::printf("peak RSS: %.1f MiB before, %.1f MiB built, %.1f MiB after one run at a time, "
+              "%.1f MiB with the side-by-side pair; (built - before) / nodes = %.0f bytes per "
+              "node, peak of one run / nodes = %.0f bytes per node\n",
+              rss0, rss_built, rss_one, rss_run, (rss_built - rss0) * 1048576.0 / nodes,
+              rss_one * 1048576.0 / nodes);
 }
 
 void Growth(const Args& a) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "absl/strings/str_format.h"
 #include "solver/fibre_elements.h"
@@ -99,6 +100,22 @@ void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, doubl
 
 }  // namespace
 
+namespace {
+// Row j's dt/m values: the same bits as an earlier row, or a new distinct row.
+void AddDtOverMRow(const std::vector<double>& row, internal::PlyState* p) {
+  const size_t nx = row.size();
+  const size_t distinct = p->dt_over_m_rows.size() / nx;
+  for (size_t r = 0; r < distinct; ++r) {
+    if (std::memcmp(p->dt_over_m_rows.data() + r * nx, row.data(), nx * sizeof(double)) == 0) {
+      p->dt_over_m_row_of.push_back(static_cast<int32_t>(r));
+      return;
+    }
+  }
+  p->dt_over_m_rows.insert(p->dt_over_m_rows.end(), row.begin(), row.end());
+  p->dt_over_m_row_of.push_back(static_cast<int32_t>(distinct));
+}
+}  // namespace
+
 absl::StatusOr<Model> BuildModel(const Scene& scene) {
   Model m;
   auto step = ChooseTimeStep(scene);
@@ -136,7 +153,8 @@ absl::StatusOr<Model> BuildModel(const Scene& scene) {
     const int n = nx * ny;
     p.x.resize(n), p.y.resize(n), p.z.assign(n, 0.0);
     p.vx.assign(n, 0.0), p.vy.assign(n, 0.0), p.vz.assign(n, 0.0);
-    p.x0.resize(n), p.y0.resize(n), p.mass.resize(n), p.dt_over_m.resize(n);
+    p.x0.resize(n), p.y0.resize(n), p.mass.resize(n);
+    std::vector<double> row_dtm(nx);
     p.prev_vx.assign(n, 0.0), p.prev_vy.assign(n, 0.0), p.prev_vz.assign(n, 0.0);
     for (int j = 0; j < ny; ++j) {
       for (int i = 0; i < nx; ++i) {
@@ -151,8 +169,9 @@ absl::StatusOr<Model> BuildModel(const Scene& scene) {
                              (!sym_x && i == 0 && tg.clamped_x_min) ||
                              (j == ny - 1 && tg.clamped_y_max) ||
                              (!sym_y && j == 0 && tg.clamped_y_min);
-        p.dt_over_m[idx] = clamped ? 0.0 : m.dt_s / p.mass[idx];
+        row_dtm[i] = clamped ? 0.0 : m.dt_s / p.mass[idx];
       }
+      AddDtOverMRow(row_dtm, &p);
     }
     p.ex.along_x = true, p.ex.ni = nx - 1, p.ex.nj = ny, p.ex.rest_length_m = l;
     p.ey.along_x = false, p.ey.ni = nx, p.ey.nj = ny - 1, p.ey.rest_length_m = l;

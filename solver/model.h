@@ -64,7 +64,16 @@ struct PlyState {
   // kinematic correction may touch (see CorrectionEnergy).
   std::vector<double> prev_vx, prev_vy, prev_vz;
   std::vector<double> mass;       // 1/2 on a symmetry plane, 1/4 at the corner
-  std::vector<double> dt_over_m;  // 0 for clamped nodes: they never move
+  // dt/m per node, 0 for clamped nodes (they never move), kept once per
+  // distinct row: a grid's rows repeat (only edge rows differ), so the update
+  // reads a row in cache instead of streaming a per-node array (16 B per
+  // bonded pair per step on a large target). Row j: DtOverMRow(j).
+  std::vector<double> dt_over_m_rows;      // the distinct rows, nx each
+  std::vector<int32_t> dt_over_m_row_of;   // per row: which distinct row
+  const double* DtOverMRow(int j) const {
+    return dt_over_m_rows.data() + static_cast<size_t>(dt_over_m_row_of[j]) * nx;
+  }
+  double DtOverM(int n) const { return DtOverMRow(n / nx)[n % nx]; }
   ElementSet ex, ey;
   bool sym_x = false;  // column i = 0 lies on the plane x = 0
   bool sym_y = false;  // row j = 0 lies on the plane y = 0

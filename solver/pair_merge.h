@@ -34,9 +34,12 @@ struct PairArrays {
   double* __restrict bvz;
 };
 
-inline PairArrays Arrays(PlyState& a, PlyState& b) {
-  return {a.x.data(), a.y.data(), a.z.data(), a.vx.data(), a.vy.data(), a.vz.data(),
-          b.x.data(), b.y.data(), b.z.data(), b.vx.data(), b.vy.data(), b.vz.data()};
+// From node `first` on (a row's arrays: index them by the node's place in it).
+inline PairArrays Arrays(PlyState& a, PlyState& b, int first = 0) {
+  return {a.x.data() + first,  a.y.data() + first,  a.z.data() + first,
+          a.vx.data() + first, a.vy.data() + first, a.vz.data() + first,
+          b.x.data() + first,  b.y.data() + first,  b.z.data() + first,
+          b.vx.data() + first, b.vy.data() + first, b.vz.data() + first};
 }
 
 // Whether pair n's separation breaks its bond (eq. 8), were it bonded.

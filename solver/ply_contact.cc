@@ -222,7 +222,7 @@ PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterfa
   for (const Correction& c : corrections_) {
     PlyState& pl = plies[c.ply];
     const int n = c.node;
-    if (pl.dt_over_m[n] == 0.0) continue;  // clamped
+    if (pl.DtOverM(n) == 0.0) continue;  // clamped
     double ux = c.ux, uy = c.uy, uz = c.uz;
     if (pl.sym_x && n % pl.nx == 0) ux = 0.0;
     if (pl.sym_y && n < pl.nx) uy = 0.0;

@@ -71,7 +71,7 @@ void NodeRow(PlyState& p, int j, const RowForces& f, double dt) {
   double* __restrict vx = p.vx.data() + o;
   double* __restrict vy = p.vy.data() + o;
   double* __restrict vz = p.vz.data() + o;
-  const double* __restrict dtm = p.dt_over_m.data() + o;
+  const double* __restrict dtm = p.DtOverMRow(j);
 #pragma GCC ivdep
   for (int i = 0; i < nx; ++i) {
     const NodeMotion m = StepNode(f, i, x[i], y[i], z[i], vx[i], vy[i], vz[i], dtm[i], dt);
@@ -91,7 +91,7 @@ void NodeRow(PlyState& p, int j, const RowForces& f, double dt) {
   }
 }
 
-// Pair n = o + i of two bonded plies (a, the impact side, and b) in one step.
+// Pair n of a row of two bonded plies (a, the impact side, and b) in one step.
 // A bonded pair shares its position and velocity (the merge of the step
 // before made them equal, bit for bit), so merging the two free updates
 // (SPEC §6) is the motion of one node of mass m_a + m_b under F_a + F_b:
@@ -99,17 +99,17 @@ void NodeRow(PlyState& p, int j, const RowForces& f, double dt) {
 // and the separation the free updates would make is (dv_b - dv_a) dt, which
 // eq. (8) tests. A pair that is not bonded, deferred (bonded = 2, merged
 // after the push-out) or whose bond breaks here moves as two free nodes.
+// Every array starts at the row's first node (p, dtm, w, bonded).
 // kClampX / kClampY: the node lies on the mirror plane x = 0 / y = 0.
 // Returns whether the bond broke; the caller flags it (bonded = 0).
 template <bool kHalf, bool kClampX, bool kClampY>
 [[gnu::always_inline]] inline bool StepBondedPair(const PairArrays& p, const RowForces& fa,
                                                   const RowForces& fb, const double* dtma,
                                                   const double* dtmb, const double* wa,
-                                                  const double* wb, const double* bonded, int o,
-                                                  int i, bool both, double d2max, double dt) {
-  const int n = o + i;
-  const Increment da = NodeIncrement(fa, i, dtma[n]);
-  const Increment db = NodeIncrement(fb, i, dtmb[n]);
+                                                  const double* wb, const double* bonded, int n,
+                                                  bool both, double d2max, double dt) {
+  const Increment da = NodeIncrement(fa, n, dtma[n]);
+  const Increment db = NodeIncrement(fb, n, dtmb[n]);
   const double state = bonded[n];
   const bool is_bonded = state == 1.0;
   // No separation across a mirror plane: the nodes stay on it.
@@ -145,18 +145,20 @@ template <bool kHalf, bool kClampX, bool kClampY>
 template <bool kHalf, bool kClampY>
 void BondedPairRowAs(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both, int j,
                      const RowForces& fa, const RowForces& fb, double dt, int64_t* __restrict brk) {
-  const PairArrays p = Arrays(pa, pb);
-  const double d2max = bi.delta_debond_m * bi.delta_debond_m;
-  const double* __restrict dtma = pa.dt_over_m.data();
-  const double* __restrict dtmb = pb.dt_over_m.data();
-  const double* __restrict wa = bi.merge_wa.data();
-  const double* __restrict wb = bi.merge_wb.data();
-  const double* __restrict bonded = bi.bonded.data();
+  // Every array from the row's first node on, indexed by i (one index for
+  // all of them: fewer registers in a loop that already spills pointers).
   const int nx = pa.nx, o = j * nx;
+  const PairArrays p = Arrays(pa, pb, o);
+  const double d2max = bi.delta_debond_m * bi.delta_debond_m;
+  const double* __restrict dtma = pa.DtOverMRow(j);
+  const double* __restrict dtmb = pb.DtOverMRow(j);
+  const double* __restrict wa = bi.merge_wa.empty() ? nullptr : bi.merge_wa.data() + o;
+  const double* __restrict wb = bi.merge_wb.empty() ? nullptr : bi.merge_wb.data() + o;
+  const double* __restrict bonded = bi.bonded.data() + o;
   int i0 = 0;
   int64_t broke = 0;  // 64-bit lanes, as the doubles
   if (pa.sym_x) {
-    brk[0] = StepBondedPair<kHalf, true, kClampY>(p, fa, fb, dtma, dtmb, wa, wb, bonded, o, 0,
+    brk[0] = StepBondedPair<kHalf, true, kClampY>(p, fa, fb, dtma, dtmb, wa, wb, bonded, 0,
                                                   both, d2max, dt);
     broke |= brk[0];
     i0 = 1;
@@ -164,7 +166,7 @@ void BondedPairRowAs(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both,
 #pragma GCC ivdep
   for (int i = i0; i < nx; ++i) {
     brk[i] = static_cast<int64_t>(StepBondedPair<kHalf, false, kClampY>(
-        p, fa, fb, dtma, dtmb, wa, wb, bonded, o, i, both, d2max, dt));
+        p, fa, fb, dtma, dtmb, wa, wb, bonded, i, both, d2max, dt));
     broke |= brk[i];
   }
   if (!broke) return;

@@ -60,7 +60,7 @@ class SimulationImpl : public Simulation {
       for (size_t k = 0; k < m_.plies.size(); ++k) {
         auto& p = m_.plies[k];
         for (int n = 0; n < p.nodes(); ++n) {
-          if (p.dt_over_m[n] == 0.0) continue;  // clamped
+          if (p.DtOverM(n) == 0.0) continue;  // clamped
           opt.initial_velocity(static_cast<int>(k), p.x0[n], p.y0[n], &p.vx[n], &p.vy[n], &p.vz[n]);
           if (p.sym_x && n % p.nx == 0) p.vx[n] = 0;
           if (p.sym_y && n < p.nx) p.vy[n] = 0;

@@ -132,7 +132,7 @@ ContactStepResult SphereContact::Apply(std::vector<PlyState>& plies, ProjectileS
         const int n = j * p.nx + i;
         const double dx = p.x[n], dy = p.y[n], dz = p.z[n] - proj.z_m;
         const double d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 >= r2 || p.dt_over_m[n] == 0.0) continue;
+        if (d2 >= r2 || p.DtOverM(n) == 0.0) continue;
         const double d = std::sqrt(d2);
         // Radial push onto the surface; a node exactly at the centre goes along +z.
         double ux, uy, uz;

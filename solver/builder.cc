@@ -98,11 +98,8 @@ void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, doubl
   s.rows.new_failures.assign(s.nj, 0);
 }
 
-}  // namespace
-
-namespace {
 // Row j's dt/m values: the same bits as an earlier row, or a new distinct row.
-void AddDtOverMRow(const std::vector<double>& row, internal::PlyState* p) {
+void AddDtOverMRow(const std::vector<double>& row, PlyState* p) {
   const size_t nx = row.size();
   const size_t distinct = p->dt_over_m_rows.size() / nx;
   for (size_t r = 0; r < distinct; ++r) {

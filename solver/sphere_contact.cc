@@ -128,11 +128,12 @@ ContactStepResult SphereContact::Apply(std::vector<PlyState>& plies, ProjectileS
   for (const SearchWindow& w : search_) {
     PlyState& p = plies[w.ply];
     for (int j = w.j0; j <= w.j1; ++j) {
+      const double* dtm = p.DtOverMRow(j);
       for (int i = w.i0; i <= w.i1; ++i) {
         const int n = j * p.nx + i;
         const double dx = p.x[n], dy = p.y[n], dz = p.z[n] - proj.z_m;
         const double d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 >= r2 || p.DtOverM(n) == 0.0) continue;
+        if (d2 >= r2 || dtm[i] == 0.0) continue;
         const double d = std::sqrt(d2);
         // Radial push onto the surface; a node exactly at the centre goes along +z.
         double ux, uy, uz;

@@ -166,6 +166,13 @@ PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterfa
       // normal towards the impact side (-z) on every face, also on a folded or
       // steep sheet where the sign of n.z would say nothing.
       Vec n = Cross(e1, e2);
+      // O behind this face (the usual case: a debonded node lying under the
+      // upper ply) cannot push: its depth d below is <= 0 but for round-off
+      // of ~1e-15 |PO|, far under `tol`, and a face with d <= tol neither
+      // passes the test after the loop nor outranks a face that does. So the
+      // square root and three divisions are spent only where O may be
+      // across; the decisions and bits are those of computing them all.
+      if (-Dot(rel, n) <= 0.0) continue;
       const double len = std::sqrt(Dot(n, n));
       if (len == 0.0) continue;
       n = {-n.x / len, -n.y / len, -n.z / len};

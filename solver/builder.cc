@@ -96,6 +96,13 @@ void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, doubl
   s.rows.failed_weight.assign(s.nj, 0.0);
   s.rows.stored_j.assign(s.nj, 0.0);
   s.rows.new_failures.assign(s.nj, 0);
+  s.rows.intact.assign(s.nj, kRowWorn);
+  for (int j = 0; j < s.nj; ++j) {
+    const double* f = s.factor.data() + static_cast<size_t>(j) * s.ni;
+    if (s.ni == 0 || !std::all_of(f + 1, f + s.ni, [](double v) { return v == 1.0; })) continue;
+    if (f[0] == 1.0) s.rows.intact[j] = kRowIntact;
+    if (f[0] == 0.5) s.rows.intact[j] = kRowIntactHalfFirst;
+  }
 }
 
 // Row j's dt/m values: the same bits as an earlier row, or a new distinct row.

@@ -48,10 +48,23 @@ inline double SumRow(const double* __restrict v, int n) {
 // One copy of each kernel (noinline): the same row computed on any thread, in
 // the pre-pass or the main pass, runs the same instructions, so the per-row
 // sums have the same bits whatever the thread count.
-template <Kind kKind, bool kFail, bool kScatter, bool kEnergy, bool kViscous>
+//
+// kIntact: the row is intact (RowTallies::intact): every factor is 1 but
+// perhaps element 0's, which is 0.5. The loop then reads no factor and does
+// not multiply by it (a stream of 8 B per element less, and three multiplies
+// and a compare fewer), and element 0's results are halved after the loop.
+// Scaling by 0.5 or 1 is exact in every operation it enters (a power of two;
+// no subnormals in a run, which flushes them), so the bits are those of the
+// general kernel, and a row may take either kernel.
+template <Kind kKind, bool kFail, bool kScatter, bool kEnergy, bool kViscous, bool kIntact>
 __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int n,
                                           const ElementEnds& p, double dt, double* __restrict fx,
                                           double* __restrict fy, double* __restrict fz) {
+  if constexpr (!kIntact) {
+    if (set.rows.intact[row] != kRowWorn)
+      return ElementRow<kKind, kFail, kScatter, kEnergy, kViscous, true>(set, row, e0, n, p, dt,
+                                                                        fx, fy, fz);
+  }
   const double inv_l0 = 1.0 / set.rest_length_m;
   const double area = set.area_m2;
   const double volume = set.area_m2 * set.rest_length_m;
@@ -89,7 +102,7 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
     const double dx = bx[k] - ax[k], dy = by[k] - ay[k], dz = bz[k] - az[k];
     const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double eps = len * inv_l0 - 1.0;
-    const double f = factor[k];
+    const double f = kIntact ? 1.0 : factor[k];
     double e2_old = 0.0, e_prev = 0.0;
     if constexpr (kKind != Kind::kElastic) e2_old = eps2[k];
     if constexpr (kKind == Kind::kZenerExp) e_prev = eps_old[k];
@@ -136,6 +149,14 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
       over |= static_cast<int64_t>(sigma > limit) & static_cast<int64_t>(f > 0.0);
     }
   }
+  if constexpr (kIntact) {
+    if (set.rows.intact[row] == kRowIntactHalfFirst && n > 0) {
+      fx[0] *= 0.5, fy[0] *= 0.5, fz[0] *= 0.5;
+      if constexpr (kKind != Kind::kElastic) t_diss[0] *= 0.5;
+      if constexpr (kEnergy) t_stored[0] *= 0.5;
+      if constexpr (kViscous) t_art[0] *= 0.5;
+    }
+  }
   constexpr bool kZener = kKind != Kind::kElastic;
   // The tallies are per unit volume (all of a set's elements have one
   // volume): the constant factors are applied to the row sums, not per element.
@@ -160,6 +181,7 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
           set.rows.failed_weight[row] += factor[k] >= 1.0 ? 1.0 : factor[k];
           set.rows.new_failures[row] += 1;
           factor[k] = 0.0;
+          set.rows.intact[row] = kRowWorn;
         }
       }
     }
@@ -168,9 +190,9 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
 
 template <Kind kKind, bool kEnergy, bool kViscous>
 ElementRowFn SelectFailure(const ElementSet& s) {
-  if (!s.can_fail) return &ElementRow<kKind, false, false, kEnergy, kViscous>;
-  if (!s.strength.empty()) return &ElementRow<kKind, true, true, kEnergy, kViscous>;
-  return &ElementRow<kKind, true, false, kEnergy, kViscous>;
+  if (!s.can_fail) return &ElementRow<kKind, false, false, kEnergy, kViscous, false>;
+  if (!s.strength.empty()) return &ElementRow<kKind, true, true, kEnergy, kViscous, false>;
+  return &ElementRow<kKind, true, false, kEnergy, kViscous, false>;
 }
 
 template <Kind kKind, bool kEnergy>

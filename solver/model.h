@@ -23,7 +23,12 @@ struct RowTallies {
   std::vector<double> failed_weight;  // failed elements so far (weighted)
   std::vector<double> stored_j;       // stored energy at the last energy step
   std::vector<int32_t> new_failures;  // failures found in the current step
+  // Per row: kRowIntact when elements 1.. have factor exactly 1 and element 0
+  // has 1 (kRowIntact) or 0.5 (kRowIntactHalfFirst, a y row on the symmetry
+  // line x = 0); else kRowWorn. An intact row's kernel reads no factors.
+  std::vector<uint8_t> intact;
 };
+inline constexpr uint8_t kRowWorn = 0, kRowIntact = 1, kRowIntactHalfFirst = 2;
 
 // All elements of one grid direction of one ply. Element (i, j) joins node
 // (i, j) to (i+1, j) for x sets and to (i, j+1) for y sets; index = j * ni + i.

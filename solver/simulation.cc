@@ -48,6 +48,10 @@ class SimulationImpl : public Simulation {
     updater_.Init(&m_.plies, &m_.interfaces, opt.merge_bonds_in_update,
                   scene.model.bond_break_both_directions,
                   pool_.threads() == 1 ? 1 : 4 * pool_.threads());
+    if (!opt.intact_row_kernels)
+      for (internal::PlyState& p : m_.plies)
+        for (internal::ElementSet* s : {&p.ex, &p.ey})
+          std::fill(s->rows.intact.begin(), s->rows.intact.end(), internal::kRowWorn);
     if (opt.without_projectile) {
       m_.contact_plies.clear();
       m_.projectile.mass_kg = 0;

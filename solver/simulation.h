@@ -36,6 +36,11 @@ struct SimulationOptions {
   // merge, the same motion to rounding as the pair update); kept to test
   // both and to measure what they save.
   bool merge_bonds_in_update = true;
+  // Rows of elements whose area factors are all 1 (but perhaps the first, 0.5
+  // on the symmetry line x = 0) run a kernel that reads no factor
+  // (solver/fibre_elements.cc); a row leaves it at its first failure. The
+  // same bits either way; off to test that and to measure what it saves.
+  bool intact_row_kernels = true;
 };
 
 class Simulation {

@@ -118,6 +118,36 @@ TEST(DeterminismTest, FlushingSubnormalsChangesNoResult) {
   }
 }
 
+// Rows of elements with every area factor 1 (or 0.5 for the first, on the
+// symmetry line x = 0) run a kernel that reads no factor and halves the
+// first element's results instead (SimulationOptions::intact_row_kernels):
+// claimed the same bits as the general kernel. Checked on the quarter model
+// (rows of both kinds, and the half-area rows on y = 0 that never take it)
+// and the full one, with fibre failures moving rows off it mid-run, at 1
+// and 2 threads.
+TEST(DeterminismTest, IntactRowKernelsChangeNoResult) {
+  for (Symmetry symmetry : {Symmetry::kQuarter, Symmetry::kFull}) {
+    Scene s = PublishedScene(150.0, symmetry);
+    s.controls.end_time_s = symmetry == Symmetry::kFull ? 100e-6 : 150e-6;
+    s.controls.snapshot_times_s = {90e-6};
+    // The full model at 2 threads only (bits do not depend on the count:
+    // ThreadsAndRepeatsAreBitIdentical): its blocks' boundary rows.
+    for (int threads : symmetry == Symmetry::kFull ? std::vector<int>{2} : std::vector<int>{1, 2}) {
+      SimulationOptions o;
+      o.threads = threads;
+      o.intact_row_kernels = false;
+      const RunResult general = testing::RunScene(s, o);
+      o.intact_row_kernels = true;
+      const RunResult intact = testing::RunScene(s, o);
+      EXPECT_GT(intact.summary.failed_elements, 0) << "no row left the intact kernel";
+      ExpectSameResult(general, intact,
+                       std::string(symmetry == Symmetry::kFull ? "full" : "quarter") +
+                           " model, intact-row kernels vs general, " + std::to_string(threads) +
+                           " threads");
+    }
+  }
+}
+
 // Bonded pairs are merged inside the ply update, with the pairs the sphere
 // or an inter-ply push may touch deferred to after the push-out
 // (solver/bonds.h). A stack of three plies (two bonded interfaces in one

@@ -243,7 +243,7 @@ void Large(const Args& a) {
   s.controls.snapshot_times_s.clear();
   const double rss0 = PeakRssMiB();
   // The step of this element length, then a fixed number of steps.
-  auto probe = Simulation::Create(s, {1});
+  auto probe = Simulation::Create(s, SimulationOptions{});  // one thread
   if (!probe.ok()) Die(std::string(probe.status().message()));
   const double rss_built = PeakRssMiB();
   probe->reset();  // the runs below build their own

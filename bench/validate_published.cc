@@ -95,7 +95,9 @@ struct RunOut {
 RunOut RunAt(const Scene& base, double v, int threads) {
   Scene s = base;
   s.projectile.velocity_m_s = v;
-  auto sim = laminate::solver::Simulation::Create(s, {threads});
+  laminate::solver::SimulationOptions options;
+  options.threads = threads;
+  auto sim = laminate::solver::Simulation::Create(s, options);
   if (!sim.ok()) {
     std::fprintf(stderr, "%s\n", std::string(sim.status().message()).c_str());
     std::exit(2);

@@ -257,8 +257,10 @@ void Worker::RunJob(const v1::Lease& lease) {
     complete.set_error(absl::StrCat("scene: ", scene.status().message()));
     complete.set_failure_kind(v1::INFRASTRUCTURE);
   } else {
+    solver::SimulationOptions sim_options;
+    sim_options.threads = options_.threads;
     absl::StatusOr<std::unique_ptr<solver::Simulation>> created =
-        solver::Simulation::Create(*scene, {.threads = options_.threads});
+        solver::Simulation::Create(*scene, sim_options);
     if (!created.ok()) {
       complete.set_error(absl::StrCat("solver: ", created.status().ToString()));
       complete.set_failure_kind(absl::IsInvalidArgument(created.status()) ? v1::NUMERICAL

@@ -69,7 +69,9 @@ SheetRun RunSheet(double v0, double safety) {
       if (name.size() < 2 || name.compare(name.size() - 2, 2, "_j") != 0) continue;
       booked += name == "external_work_j" ? -ser.at(i, c) : ser.at(i, c);
     }
-    if (std::isfinite(resid[i])) EXPECT_NEAR(booked, out.e0, 1e-9 * out.e0) << "row " << i;
+    if (std::isfinite(resid[i])) {
+      EXPECT_NEAR(booked, out.e0, 1e-9 * out.e0) << "row " << i;
+    }
     const double rel = std::abs(resid[i]) / out.e0;
     if (rel > out.worst) out.worst = rel, out.worst_row = i;
     if (i + 1 < resid.size()) out.worst_but_last = std::max(out.worst_but_last, rel);

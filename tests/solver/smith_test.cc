@@ -110,7 +110,9 @@ TEST_P(SmithTest, PlateauStrainAndKinkSpeed) {
     plateau = sum / count;  // the later snapshot's value is kept
     // Ahead of the longitudinal front: unstrained (> 1.1 c t).
     for (int i = 0; i + 1 < p.nx; ++i)
-      if (p.x_m[at(i)] > 1.1 * c * t) ASSERT_LT(std::abs(strain[i]), 1e-3 * eps_smith) << i;
+      if (p.x_m[at(i)] > 1.1 * c * t) {
+        ASSERT_LT(std::abs(strain[i]), 1e-3 * eps_smith) << i;
+      }
 
     // The straight flank: nodes with uz between 20 % and 80 % of the apex;
     // fit uz against the lab x and the reference X, extrapolate to uz = 0.
@@ -149,7 +151,9 @@ TEST_P(SmithTest, PlateauStrainAndKinkSpeed) {
   EXPECT_NEAR(u_ref_sim, u_lagr, 0.02 * u_lagr) << "material-frame kink speed";
   // The frame matters: from 200 m/s the lab speed is > 4 % below the
   // Lagrangian formula, well outside the 2 % band.
-  if (v >= 200) EXPECT_GT(std::abs(u_lab_sim / u_lagr - 1.0), 0.04);
+  if (v >= 200) {
+    EXPECT_GT(std::abs(u_lab_sim / u_lagr - 1.0), 0.04);
+  }
   // The energy the driver puts in is all in the yarn.
   EXPECT_LT(r.summary.max_energy_residual, 0.01);
 }

@@ -78,7 +78,9 @@ Summary RunCase(const std::string& name, const Scene& scene, Expect expect,
     EXPECT_LE(s.energy_residual, scene.controls.max_energy_residual) << name;
     EXPECT_LE(s.residual_velocity_m_s, s.impact_velocity_m_s * (1 + 1e-9)) << name;
     EXPECT_LE(s.max_energy_residual, residual_bound) << name;
-    if (outcome) EXPECT_EQ(OutcomeName(s.outcome), std::string(OutcomeName(*outcome))) << name;
+    if (outcome) {
+      EXPECT_EQ(OutcomeName(s.outcome), std::string(OutcomeName(*outcome))) << name;
+    }
   }
   return s;
 }

@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_format.h"
 #include "solver/fibre_elements.h"
+#include "solver/large_pages.h"
 #include "solver/scene_estimate.h"
 #include "solver/time_step.h"
 
@@ -73,8 +74,8 @@ void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, doubl
     s.exponential = scene.controls.zener_update == ZenerUpdate::kExponential;
     s.zc = s.exponential ? ZenerCoefficients::Exponential(s.zener, dt)
                          : ZenerCoefficients::BackwardEuler(s.zener, dt);
-    s.eps2.assign(s.count(), 0.0);
-    if (s.exponential) s.eps_old.assign(s.count(), 0.0);
+    AssignOnLargePages(s.eps2, s.count(), 0.0);
+    if (s.exponential) AssignOnLargePages(s.eps_old, s.count(), 0.0);
   }
   // Artificial viscosity q rho c L on fibre (yarn) elements that can fail:
   // it is there for the ringing of snapped fibres. Resin is 1e4 times softer
@@ -82,7 +83,7 @@ void SetupElements(const Scene& scene, const Material& mat, bool is_fibre, doubl
   if (is_fibre && mat.strength_pa > 0 && scene.controls.artificial_viscosity > 0) {
     s.viscosity_pa_s = scene.controls.artificial_viscosity *
                        std::sqrt(s.modulus_pa * mat.density_kg_m3) * s.rest_length_m;
-    if (s.eps_old.empty()) s.eps_old.assign(s.count(), 0.0);
+    if (s.eps_old.empty()) AssignOnLargePages(s.eps_old, s.count(), 0.0);
   }
   s.can_fail = mat.strength_pa > 0;
   s.strength_pa = mat.strength_pa;
@@ -155,8 +156,9 @@ absl::StatusOr<Model> BuildModel(const Scene& scene) {
     p.nx = nx, p.ny = ny, p.element_length_m = l;
     p.sym_x = sym_x, p.sym_y = sym_y;
     const int n = nx * ny;
-    p.x.resize(n), p.y.resize(n), p.z.assign(n, 0.0);
-    p.vx.assign(n, 0.0), p.vy.assign(n, 0.0), p.vz.assign(n, 0.0);
+    // The arrays every step streams, on large pages (large_pages.h).
+    for (std::vector<double>* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz})
+      AssignOnLargePages(*v, n, 0.0);
     p.x0.resize(n), p.y0.resize(n), p.mass.resize(n);
     std::vector<double> row_dtm(nx);
     p.prev_vx.assign(n, 0.0), p.prev_vy.assign(n, 0.0), p.prev_vz.assign(n, 0.0);
@@ -180,8 +182,8 @@ absl::StatusOr<Model> BuildModel(const Scene& scene) {
     p.ex.along_x = true, p.ex.ni = nx - 1, p.ex.nj = ny, p.ex.rest_length_m = l;
     p.ey.along_x = false, p.ey.ni = nx, p.ey.nj = ny - 1, p.ey.rest_length_m = l;
     // Elements on a symmetry line carry half the area.
-    p.ex.factor.assign(p.ex.count(), 1.0);
-    p.ey.factor.assign(p.ey.count(), 1.0);
+    AssignOnLargePages(p.ex.factor, p.ex.count(), 1.0);
+    AssignOnLargePages(p.ey.factor, p.ey.count(), 1.0);
     if (sym_y) std::fill(p.ex.factor.begin(), p.ex.factor.begin() + p.ex.ni, 0.5);
     if (sym_x)
       for (int j = 0; j < p.ey.nj; ++j) p.ey.factor[j * p.ey.ni] = 0.5;
@@ -218,7 +220,7 @@ absl::StatusOr<Model> BuildModel(const Scene& scene) {
     bi.row_new_debond.assign(ny, 0);
     if (si.kind == InterfaceKind::kBonded) {
       bi.has_bonds = true;
-      bi.bonded.assign(n, 1.0);
+      AssignOnLargePages(bi.bonded, n, 1.0);
       bi.bond_area_m2.resize(n);
       for (int idx = 0; idx < n; ++idx)
         bi.bond_area_m2[idx] = l * l * m.plies[k].mass[idx] / ComputePlySection(scene, scene.plies[k]).node_mass_kg;

@@ -66,17 +66,24 @@ void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface&
     active_.push_back(o);
     lo.prev_vx[o] = lo.vx[o], lo.prev_vy[o] = lo.vy[o], lo.prev_vz[o] = lo.vz[o];
     // The nearest upper node and its neighbours (the walk rarely goes further).
+    auto keep = [&](int q) {
+      if (kept_[q] == stamp_) return;
+      kept_[q] = stamp_;
+      up.prev_vx[q] = up.vx[q], up.prev_vy[q] = up.vy[q], up.prev_vz[q] = up.vz[q];
+      // A bonded P moves with its partner in the distal ply.
+      lo.prev_vx[q] = lo.vx[q], lo.prev_vy[q] = lo.vy[q], lo.prev_vz[q] = lo.vz[q];
+    };
     const int i = p % up.nx, j = p / up.nx;
+    if (i > 0 && j > 0 && i + 1 < up.nx && j + 1 < up.ny) {  // inside: no edge tests
+      for (int q0 = p - up.nx; q0 <= p + up.nx; q0 += up.nx)
+        for (int q = q0 - 1; q <= q0 + 1; ++q) keep(q);
+      continue;
+    }
     for (int dj = -1; dj <= 1; ++dj) {
       for (int di = -1; di <= 1; ++di) {
         const int ii = i + di, jj = j + dj;
         if (ii < 0 || jj < 0 || ii >= up.nx || jj >= up.ny) continue;
-        const int q = jj * up.nx + ii;
-        if (kept_[q] == stamp_) continue;
-        kept_[q] = stamp_;
-        up.prev_vx[q] = up.vx[q], up.prev_vy[q] = up.vy[q], up.prev_vz[q] = up.vz[q];
-        // A bonded P moves with its partner in the distal ply.
-        lo.prev_vx[q] = lo.vx[q], lo.prev_vy[q] = lo.vy[q], lo.prev_vz[q] = lo.vz[q];
+        keep(jj * up.nx + ii);
       }
     }
   }
@@ -98,6 +105,7 @@ PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterfa
     if (c.ply == bi.upper + 1) held_lo_[c.node] = stamp_;
   }
   const int di[4] = {1, 0, -1, 0}, dj[4] = {0, 1, 0, -1};
+  const int step[4] = {1, up.nx, -1, -up.nx};  // node index of neighbour k
   for (int o : active_) {
     const Vec po = Pos(lo, o);
     // Walk to the nearest upper node (grid coordinates kept: no division
@@ -107,11 +115,19 @@ PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterfa
     double best = Dist2(Pos(up, p), po);
     for (int walk = 0; walk < 4 * (up.nx + up.ny); ++walk) {
       int next = -1;
-      for (int k = 0; k < 4; ++k) {
-        const int ii = i + di[k], jj = j + dj[k];
-        if (ii < 0 || jj < 0 || ii >= up.nx || jj >= up.ny) continue;
-        const double d = Dist2(Pos(up, jj * up.nx + ii), po);
-        if (d < best) best = d, next = k;
+      if (i > 0 && j > 0 && i + 1 < up.nx && j + 1 < up.ny) {  // inside: no edge tests
+        const int q = j * up.nx + i;
+        for (int k = 0; k < 4; ++k) {
+          const double d = Dist2(Pos(up, q + step[k]), po);
+          if (d < best) best = d, next = k;
+        }
+      } else {
+        for (int k = 0; k < 4; ++k) {
+          const int ii = i + di[k], jj = j + dj[k];
+          if (ii < 0 || jj < 0 || ii >= up.nx || jj >= up.ny) continue;
+          const double d = Dist2(Pos(up, jj * up.nx + ii), po);
+          if (d < best) best = d, next = k;
+        }
       }
       if (next < 0) break;
       i += di[next], j += dj[next];
@@ -136,9 +152,15 @@ PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterfa
     Vec edge[4];
     double edge2[4], rel_edge[4];
     bool has[4];
+    const bool inside = i > 0 && j > 0 && i + 1 < up.nx && j + 1 < up.ny;
     for (int k = 0; k < 4; ++k) {
       Vec a{0.0, 0.0, 0.0};
-      has[k] = Neighbour(up, i + di[k], j + dj[k], &a);
+      if (inside) {  // no edge or mirror: Neighbour's answer, without its tests
+        a = Pos(up, p + step[k]);
+        has[k] = true;
+      } else {
+        has[k] = Neighbour(up, i + di[k], j + dj[k], &a);
+      }
       edge[k] = Sub(a, pp);
       edge2[k] = Dot(edge[k], edge[k]);
       rel_edge[k] = Dot(rel, edge[k]);

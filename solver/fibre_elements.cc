@@ -45,6 +45,27 @@ inline double SumRow(const double* __restrict v, int n) {
   return (s0 + s[1]) + (s[2] + s[3]);
 }
 
+// SumRow of u and of v in one pass (a Zener row with artificial viscosity has
+// both tallies every step: one loop's overhead instead of two). Each sum in
+// SumRow's order, so the same bits.
+inline void SumRows(const double* __restrict u, const double* __restrict v, int n, double* su,
+                    double* sv) {
+  typedef double Lanes __attribute__((vector_size(32)));
+  Lanes s = {0.0, 0.0, 0.0, 0.0}, t = {0.0, 0.0, 0.0, 0.0};
+  int k = 0;
+  for (; k + 4 <= n; k += 4) {
+    Lanes x, y;
+    std::memcpy(&x, u + k, sizeof x);
+    std::memcpy(&y, v + k, sizeof y);
+    s += x;
+    t += y;
+  }
+  double s0 = s[0], t0 = t[0];
+  for (; k < n; ++k) s0 += u[k], t0 += v[k];
+  *su = (s0 + s[1]) + (s[2] + s[3]);
+  *sv = (t0 + t[1]) + (t[2] + t[3]);
+}
+
 // One copy of each kernel (noinline): the same row computed on any thread, in
 // the pre-pass or the main pass, runs the same instructions, so the per-row
 // sums have the same bits whatever the thread count.
@@ -160,8 +181,15 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
   constexpr bool kZener = kKind != Kind::kElastic;
   // The tallies are per unit volume (all of a set's elements have one
   // volume): the constant factors are applied to the row sums, not per element.
-  if constexpr (kZener) set.rows.dissipated_j[row] += volume * mu2_over_dt * SumRow(t_diss, n);
-  if constexpr (kViscous) set.rows.artificial_j[row] += volume * SumRow(t_art, n);
+  if constexpr (kZener && kViscous) {
+    double diss, art;
+    SumRows(t_diss, t_art, n, &diss, &art);
+    set.rows.dissipated_j[row] += volume * mu2_over_dt * diss;
+    set.rows.artificial_j[row] += volume * art;
+  } else {
+    if constexpr (kZener) set.rows.dissipated_j[row] += volume * mu2_over_dt * SumRow(t_diss, n);
+    if constexpr (kViscous) set.rows.artificial_j[row] += volume * SumRow(t_art, n);
+  }
   if constexpr (kEnergy) set.rows.stored_j[row] = volume * SumRow(t_stored, n);
 
   if constexpr (kFail) {

@@ -37,6 +37,12 @@ bool Neighbour(const PlyState& p, int i, int j, Vec* out) {
   return true;
 }
 
+// Node (i, j) has all eight grid neighbours (none past an edge or mirrored):
+// they are then taken by index offset, without Neighbour's tests.
+inline bool Inside(const PlyState& p, int i, int j) {
+  return i > 0 && j > 0 && i + 1 < p.nx && j + 1 < p.ny;
+}
+
 inline double Dist2(Vec a, Vec b) {
   const Vec d = Sub(a, b);
   return Dot(d, d);
@@ -74,7 +80,7 @@ void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface&
       lo.prev_vx[q] = lo.vx[q], lo.prev_vy[q] = lo.vy[q], lo.prev_vz[q] = lo.vz[q];
     };
     const int i = p % up.nx, j = p / up.nx;
-    if (i > 0 && j > 0 && i + 1 < up.nx && j + 1 < up.ny) {  // inside: no edge tests
+    if (Inside(up, i, j)) {
       for (int q0 = p - up.nx; q0 <= p + up.nx; q0 += up.nx)
         for (int q = q0 - 1; q <= q0 + 1; ++q) keep(q);
       continue;
@@ -115,7 +121,7 @@ PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterfa
     double best = Dist2(Pos(up, p), po);
     for (int walk = 0; walk < 4 * (up.nx + up.ny); ++walk) {
       int next = -1;
-      if (i > 0 && j > 0 && i + 1 < up.nx && j + 1 < up.ny) {  // inside: no edge tests
+      if (Inside(up, i, j)) {
         const int q = j * up.nx + i;
         for (int k = 0; k < 4; ++k) {
           const double d = Dist2(Pos(up, q + step[k]), po);
@@ -152,10 +158,10 @@ PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterfa
     Vec edge[4];
     double edge2[4], rel_edge[4];
     bool has[4];
-    const bool inside = i > 0 && j > 0 && i + 1 < up.nx && j + 1 < up.ny;
+    const bool inside = Inside(up, i, j);
     for (int k = 0; k < 4; ++k) {
       Vec a{0.0, 0.0, 0.0};
-      if (inside) {  // no edge or mirror: Neighbour's answer, without its tests
+      if (inside) {  // Neighbour's answer there
         a = Pos(up, p + step[k]);
         has[k] = true;
       } else {

@@ -73,6 +73,20 @@ void ExpectSameResult(const RunResult& a, const RunResult& b, const std::string&
   }
 }
 
+// One scene run with a bool option of SimulationOptions off, then on.
+struct OffAndOn {
+  RunResult off, on;
+};
+OffAndOn RunOffAndOn(const Scene& s, int threads, bool SimulationOptions::*option) {
+  SimulationOptions o;
+  o.threads = threads;
+  o.*option = false;
+  OffAndOn r{testing::RunScene(s, o), {}};
+  o.*option = true;
+  r.on = testing::RunScene(s, o);
+  return r;
+}
+
 TEST(DeterminismTest, ThreadsAndRepeatsAreBitIdentical) {
   Scene s = PublishedScene(150.0);
   s.controls.end_time_s = 150e-6;
@@ -107,14 +121,9 @@ TEST(DeterminismTest, FlushingSubnormalsChangesNoResult) {
   s.controls.end_time_s = 150e-6;
   s.controls.snapshot_times_s = {100e-6};
   for (int threads : {1, 2}) {
-    SimulationOptions o;
-    o.threads = threads;
-    o.flush_denormals = false;
-    const RunResult kept = testing::RunScene(s, o);
-    o.flush_denormals = true;
-    const RunResult flushed = testing::RunScene(s, o);
-    EXPECT_GT(flushed.summary.failed_elements, 0);
-    ExpectSameResult(kept, flushed, "flushed vs kept subnormals, " + std::to_string(threads) + " threads");
+    const OffAndOn r = RunOffAndOn(s, threads, &SimulationOptions::flush_denormals);
+    EXPECT_GT(r.on.summary.failed_elements, 0);
+    ExpectSameResult(r.off, r.on, "flushed vs kept subnormals, " + std::to_string(threads) + " threads");
   }
 }
 
@@ -133,14 +142,9 @@ TEST(DeterminismTest, IntactRowKernelsChangeNoResult) {
     // The full model at 2 threads only (bits do not depend on the count:
     // ThreadsAndRepeatsAreBitIdentical): its blocks' boundary rows.
     for (int threads : symmetry == Symmetry::kFull ? std::vector<int>{2} : std::vector<int>{1, 2}) {
-      SimulationOptions o;
-      o.threads = threads;
-      o.intact_row_kernels = false;
-      const RunResult general = testing::RunScene(s, o);
-      o.intact_row_kernels = true;
-      const RunResult intact = testing::RunScene(s, o);
-      EXPECT_GT(intact.summary.failed_elements, 0) << "no row left the intact kernel";
-      ExpectSameResult(general, intact,
+      const OffAndOn r = RunOffAndOn(s, threads, &SimulationOptions::intact_row_kernels);
+      EXPECT_GT(r.on.summary.failed_elements, 0) << "no row left the intact kernel";
+      ExpectSameResult(r.off, r.on,
                        std::string(symmetry == Symmetry::kFull ? "full" : "quarter") +
                            " model, intact-row kernels vs general, " + std::to_string(threads) +
                            " threads");
@@ -161,16 +165,11 @@ TEST(DeterminismTest, MergingBondsInTheUpdateChangesNoResult) {
   three.plies.push_back(three.plies[0]);
   three.interfaces.push_back(three.interfaces[0]);
   for (int threads : {1, 2}) {
-    SimulationOptions o;
-    o.threads = threads;
-    o.merge_bonds_in_update = false;
-    const RunResult pass = testing::RunScene(three, o);
-    o.merge_bonds_in_update = true;
-    const RunResult fused = testing::RunScene(three, o);
-    EXPECT_GT(fused.summary.failed_elements, 0);
-    EXPECT_GT(fused.summary.delaminated_area_m2, 0);
-    EXPECT_GT(fused.summary.ledger.ply_contact_lost_j, 0) << "no inter-ply contact to test";
-    ExpectSameResult(pass, fused, "3 plies, merged in the update vs one pass, " + std::to_string(threads) +
+    const OffAndOn r = RunOffAndOn(three, threads, &SimulationOptions::merge_bonds_in_update);
+    EXPECT_GT(r.on.summary.failed_elements, 0);
+    EXPECT_GT(r.on.summary.delaminated_area_m2, 0);
+    EXPECT_GT(r.on.summary.ledger.ply_contact_lost_j, 0) << "no inter-ply contact to test";
+    ExpectSameResult(r.off, r.on, "3 plies, merged in the update vs one pass, " + std::to_string(threads) +
                                       " threads");
   }
 }

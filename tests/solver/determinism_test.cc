@@ -215,5 +215,43 @@ TEST(DeterminismTest, ABondedPairMovesAsOneNodeOfTheSummedMass) {
   }
 }
 
+// The bonded-pair update (StepBondedPair) moves a bonded pair as one node
+// from its two stored copies, each by the same increment: it equals the
+// published merge (the mass-weighted mean of two free updates, SPEC §6) only
+// while the copies are equal bit for bit. The merge of the step before makes
+// them so, and every push of a bonded pair's node must keep them so (the
+// sphere's through the deferred merge, an inter-ply push by moving both).
+// Checked on every bonded pair at five times of a run with failures,
+// debonding, sphere push-outs and inter-ply contact, both with the pair
+// update and with the published merge pass.
+TEST(DeterminismTest, ABondedPairsTwoNodesStayOneNode) {
+  Scene s = PublishedScene(150.0);
+  s.controls.end_time_s = 150e-6;
+  s.controls.snapshot_times_s = {20e-6, 50e-6, 80e-6, 110e-6, 140e-6};
+  for (bool in_update : {true, false}) {
+    SimulationOptions o;
+    o.merge_bonds_in_update = in_update;
+    const RunResult r = testing::RunScene(s, o);
+    ASSERT_EQ(r.snapshots.size(), 5u);
+    EXPECT_GT(r.summary.ledger.ply_contact_lost_j, 0) << "no inter-ply contact to test";
+    for (const Snapshot& snap : r.snapshots) {
+      const PlySnapshot &a = snap.plies[0], &b = snap.plies[1];
+      ASSERT_EQ(a.bonded.size(), a.ux_m.size());
+      size_t bonded = 0, differ = 0;
+      for (size_t n = 0; n < a.bonded.size(); ++n) {
+        if (!a.bonded[n]) continue;
+        ++bonded;
+        differ += !SameBits(a.ux_m[n], b.ux_m[n]) || !SameBits(a.uy_m[n], b.uy_m[n]) ||
+                  !SameBits(a.uz_m[n], b.uz_m[n]);
+      }
+      EXPECT_GT(bonded, 0u);
+      EXPECT_EQ(differ, 0u) << (in_update ? "pair update" : "merge pass") << ", t = " << snap.time_s
+                            << " s: " << differ << " of " << bonded
+                            << " bonded pairs have two different positions";
+    }
+    EXPECT_GT(r.summary.delaminated_area_m2, 0) << "no bond broke";
+  }
+}
+
 }  // namespace
 }  // namespace laminate::solver

@@ -155,19 +155,29 @@ void BondedPairRowAs(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both,
   const double* __restrict wa = bi.merge_wa.empty() ? nullptr : bi.merge_wa.data() + o;
   const double* __restrict wb = bi.merge_wb.empty() ? nullptr : bi.merge_wb.data() + o;
   const double* __restrict bonded = bi.bonded.data() + o;
-  int i0 = 0;
+  // A row on the mirror plane x = 0: the loop takes pair 0 as well (a
+  // quarter model's rows are then a whole number of vectors, with no scalar
+  // tail), and pair 0 is then redone from its saved state, clamped.
+  double saved[12] = {};
+  double* const arr[12] = {p.ax, p.ay, p.az, p.avx, p.avy, p.avz,
+                           p.bx, p.by, p.bz, p.bvx, p.bvy, p.bvz};
+  if (pa.sym_x)
+    for (int a = 0; a < 12; ++a) saved[a] = arr[a][0];
   int64_t broke = 0;  // 64-bit lanes, as the doubles
-  if (pa.sym_x) {
-    brk[0] = StepBondedPair<kHalf, true, kClampY>(p, fa, fb, dtma, dtmb, wa, wb, bonded, 0,
-                                                  both, d2max, dt);
-    broke |= brk[0];
-    i0 = 1;
-  }
 #pragma GCC ivdep
-  for (int i = i0; i < nx; ++i) {
+  for (int i = 0; i < nx; ++i) {
     brk[i] = static_cast<int64_t>(StepBondedPair<kHalf, false, kClampY>(
         p, fa, fb, dtma, dtmb, wa, wb, bonded, i, both, d2max, dt));
     broke |= brk[i];
+  }
+  if (pa.sym_x) {
+    for (int a = 0; a < 12; ++a) arr[a][0] = saved[a];
+    brk[0] = StepBondedPair<kHalf, true, kClampY>(p, fa, fb, dtma, dtmb, wa, wb, bonded, 0,
+                                                  both, d2max, dt);
+    if (broke) {  // rare: pair 0's unclamped test may have set it
+      broke = 0;
+      for (int i = 0; i < nx; ++i) broke |= brk[i];
+    }
   }
   if (!broke) return;
   bi.row_new_debond[j] = 1;

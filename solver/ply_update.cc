@@ -13,12 +13,12 @@ namespace laminate::solver::internal {
 namespace {
 
 // Elements of row j of the y set join rows j and j+1.
-void YRow(PlyState& p, int j, ElementRowFn fn, double dt, double* f) {
+void YRow(PlyState& p, int j, ElementRowFn fn, double dt, double* f, int stride) {
   const int nx = p.nx;
   const int a = j * nx, b = a + nx;
   ElementEnds ends{p.x.data() + a, p.y.data() + a, p.z.data() + a,
                    p.x.data() + b, p.y.data() + b, p.z.data() + b};
-  fn(p.ey, j, j * nx, nx, ends, dt, f, f + nx, f + 2 * nx);
+  fn(p.ey, j, j * nx, nx, ends, dt, f, f + stride, f + 2 * stride);
 }
 
 // Elements of row j of the x set join nodes i and i+1 of row j. `f` is padded:
@@ -34,35 +34,40 @@ void XRow(PlyState& p, int j, ElementRowFn fn, double dt, double* f, int stride)
 // The velocity increment F dt/m of node i of a row (eqs. 3 and 2): the
 // forces of the x-elements on their b end (padded: ex[i - 1] is the element
 // left of the node), of the y-elements below and above the row.
+// kStride: the buffers' stride if it is kFixedForceStride, else 0 (f.stride).
 struct Increment {
   double x, y, z;
 };
+template <int kStride>
 [[gnu::always_inline]] inline Increment NodeIncrement(const RowForces& f, int i, double dtm) {
+  const int s = kStride ? kStride : f.stride;
   const double* __restrict ex = f.fx;
-  const double* __restrict ey = f.fx + f.stride;
-  const double* __restrict ez = f.fx + 2 * f.stride;
+  const double* __restrict ey = f.fx + s;
+  const double* __restrict ez = f.fx + 2 * s;
   const double* __restrict bx = f.below;
-  const double* __restrict by = f.below + f.nx;
-  const double* __restrict bz = f.below + 2 * f.nx;
+  const double* __restrict by = f.below + s;
+  const double* __restrict bz = f.below + 2 * s;
   const double* __restrict ax = f.above;
-  const double* __restrict ay = f.above + f.nx;
-  const double* __restrict az = f.above + 2 * f.nx;
+  const double* __restrict ay = f.above + s;
+  const double* __restrict az = f.above + 2 * s;
   return {(ex[i - 1] - ex[i] + bx[i] - ax[i]) * dtm, (ey[i - 1] - ey[i] + by[i] - ay[i]) * dtm,
           (ez[i - 1] - ez[i] + bz[i] - az[i]) * dtm};
 }
 
 // eqs. (3), (2), (1) for node i of a row. Returns the node's new motion.
+template <int kStride>
 [[gnu::always_inline]] inline NodeMotion StepNode(const RowForces& f, int i, double x, double y,
                                                   double z, double vx, double vy, double vz,
                                                   double dtm, double dt) {
-  const Increment d = NodeIncrement(f, i, dtm);
+  const Increment d = NodeIncrement<kStride>(f, i, dtm);
   vx += d.x;
   vy += d.y;
   vz += d.z;
   return {x + vx * dt, y + vy * dt, z + vz * dt, vx, vy, vz};
 }
 
-void NodeRow(PlyState& p, int j, const RowForces& f, double dt) {
+template <int kStride>
+void NodeRowAs(PlyState& p, int j, const RowForces& f, double dt) {
   const int nx = p.nx;
   const int o = j * nx;
   double* __restrict x = p.x.data() + o;
@@ -74,7 +79,8 @@ void NodeRow(PlyState& p, int j, const RowForces& f, double dt) {
   const double* __restrict dtm = p.DtOverMRow(j);
 #pragma GCC ivdep
   for (int i = 0; i < nx; ++i) {
-    const NodeMotion m = StepNode(f, i, x[i], y[i], z[i], vx[i], vy[i], vz[i], dtm[i], dt);
+    const NodeMotion m =
+        StepNode<kStride>(f, i, x[i], y[i], z[i], vx[i], vy[i], vz[i], dtm[i], dt);
     x[i] = m.x, y[i] = m.y, z[i] = m.z;
     vx[i] = m.vx, vy[i] = m.vy, vz[i] = m.vz;
   }
@@ -91,6 +97,11 @@ void NodeRow(PlyState& p, int j, const RowForces& f, double dt) {
   }
 }
 
+void NodeRow(PlyState& p, int j, const RowForces& f, double dt) {
+  f.stride == kFixedForceStride ? NodeRowAs<kFixedForceStride>(p, j, f, dt)
+                                : NodeRowAs<0>(p, j, f, dt);
+}
+
 // Pair n of a row of two bonded plies (a, the impact side, and b) in one step.
 // A bonded pair shares its position and velocity (the merge of the step
 // before made them equal, bit for bit), so merging the two free updates
@@ -102,14 +113,14 @@ void NodeRow(PlyState& p, int j, const RowForces& f, double dt) {
 // Every array starts at the row's first node (p, dtm, w, bonded).
 // kClampX / kClampY: the node lies on the mirror plane x = 0 / y = 0.
 // Returns whether the bond broke; the caller flags it (bonded = 0).
-template <bool kHalf, bool kClampX, bool kClampY>
+template <bool kHalf, bool kClampX, bool kClampY, int kStride>
 [[gnu::always_inline]] inline bool StepBondedPair(const PairArrays& p, const RowForces& fa,
                                                   const RowForces& fb, const double* dtma,
                                                   const double* dtmb, const double* wa,
                                                   const double* wb, const double* bonded, int n,
                                                   bool both, double d2max, double dt) {
-  const Increment da = NodeIncrement(fa, n, dtma[n]);
-  const Increment db = NodeIncrement(fb, n, dtmb[n]);
+  const Increment da = NodeIncrement<kStride>(fa, n, dtma[n]);
+  const Increment db = NodeIncrement<kStride>(fb, n, dtmb[n]);
   const double state = bonded[n];
   const bool is_bonded = state == 1.0;
   // No separation across a mirror plane: the nodes stay on it.
@@ -142,7 +153,7 @@ template <bool kHalf, bool kClampX, bool kClampY>
 // the bond flags are written only where a bond broke (rare): storing them
 // back every step cost a write stream of 8 B per pair, 6-8 % of the step on
 // a 2 M-node target (BENCHMARKS.md).
-template <bool kHalf, bool kClampY>
+template <bool kHalf, bool kClampY, int kStride>
 void BondedPairRowAs(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both, int j,
                      const RowForces& fa, const RowForces& fb, double dt, int64_t* __restrict brk) {
   // Every array from the row's first node on, indexed by i (one index for
@@ -166,14 +177,14 @@ void BondedPairRowAs(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both,
   int64_t broke = 0;  // 64-bit lanes, as the doubles
 #pragma GCC ivdep
   for (int i = 0; i < nx; ++i) {
-    brk[i] = static_cast<int64_t>(StepBondedPair<kHalf, false, kClampY>(
+    brk[i] = static_cast<int64_t>(StepBondedPair<kHalf, false, kClampY, kStride>(
         p, fa, fb, dtma, dtmb, wa, wb, bonded, i, both, d2max, dt));
     broke |= brk[i];
   }
   if (pa.sym_x) {
     for (int a = 0; a < 12; ++a) arr[a][0] = saved[a];
-    brk[0] = StepBondedPair<kHalf, true, kClampY>(p, fa, fb, dtma, dtmb, wa, wb, bonded, 0,
-                                                  both, d2max, dt);
+    brk[0] = StepBondedPair<kHalf, true, kClampY, kStride>(p, fa, fb, dtma, dtmb, wa, wb, bonded,
+                                                           0, both, d2max, dt);
     if (broke) {  // rare: pair 0's unclamped test may have set it
       broke = 0;
       for (int i = 0; i < nx; ++i) broke |= brk[i];
@@ -187,22 +198,31 @@ void BondedPairRowAs(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both,
 
 // Row j of two bonded plies on one grid, moved and merged in one pass (each
 // pair loaded and stored once, and a bonded pair updated as one node).
-void BondedPairRow(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both, int j,
-                   const RowForces& fa, const RowForces& fb, double dt, int64_t* brk) {
+template <int kStride>
+void BondedPairRowStride(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both, int j,
+                         const RowForces& fa, const RowForces& fb, double dt, int64_t* brk) {
   const bool clamp_y = pa.sym_y && j == 0;
   if (bi.merge_weights_half) {
-    clamp_y ? BondedPairRowAs<true, true>(pa, pb, bi, both, j, fa, fb, dt, brk)
-            : BondedPairRowAs<true, false>(pa, pb, bi, both, j, fa, fb, dt, brk);
+    clamp_y ? BondedPairRowAs<true, true, kStride>(pa, pb, bi, both, j, fa, fb, dt, brk)
+            : BondedPairRowAs<true, false, kStride>(pa, pb, bi, both, j, fa, fb, dt, brk);
   } else {
-    clamp_y ? BondedPairRowAs<false, true>(pa, pb, bi, both, j, fa, fb, dt, brk)
-            : BondedPairRowAs<false, false>(pa, pb, bi, both, j, fa, fb, dt, brk);
+    clamp_y ? BondedPairRowAs<false, true, kStride>(pa, pb, bi, both, j, fa, fb, dt, brk)
+            : BondedPairRowAs<false, false, kStride>(pa, pb, bi, both, j, fa, fb, dt, brk);
   }
+}
+
+void BondedPairRow(PlyState& pa, PlyState& pb, BondedInterface& bi, bool both, int j,
+                   const RowForces& fa, const RowForces& fb, double dt, int64_t* brk) {
+  fa.stride == kFixedForceStride
+      ? BondedPairRowStride<kFixedForceStride>(pa, pb, bi, both, j, fa, fb, dt, brk)
+      : BondedPairRowStride<0>(pa, pb, bi, both, j, fa, fb, dt, brk);
 }
 
 }  // namespace
 
 void PlyUpdater::Init(std::vector<PlyState>* plies, std::vector<BondedInterface>* interfaces,
-                      bool fuse_bonds, bool bond_both_directions, int blocks_per_ply) {
+                      bool fuse_bonds, bool bond_both_directions, int blocks_per_ply,
+                      bool fixed_force_stride) {
   plies_ = plies;
   interfaces_ = interfaces;
   bond_both_directions_ = bond_both_directions;
@@ -225,6 +245,9 @@ void PlyUpdater::Init(std::vector<PlyState>* plies, std::vector<BondedInterface>
     }
     max_nx = std::max(max_nx, static_cast<size_t>(p.nx));
   }
+  force_stride_ = fixed_force_stride && static_cast<int>(max_nx) + 1 <= kFixedForceStride
+                      ? kFixedForceStride
+                      : static_cast<int>(max_nx) + 1;
   for (size_t k0 = 0; k0 < plies->size();) {
     size_t k1 = k0 + 1;
     while (k1 < plies->size() && joined[k1 - 1]) ++k1;
@@ -242,7 +265,7 @@ void PlyUpdater::Init(std::vector<PlyState>* plies, std::vector<BondedInterface>
       if (b + 1 < nb) {
         for (size_t k = k0; k < k1; ++k) {
           plans_[k].boundary_rows.push_back(blk.j1 - 1);
-          plans_[k].boundary_force.emplace_back(3 * (*plies)[k].nx, 0.0);
+          plans_[k].boundary_force.emplace_back(3 * static_cast<size_t>(force_stride_), 0.0);
         }
       }
     }
@@ -256,7 +279,7 @@ void PlyUpdater::Init(std::vector<PlyState>* plies, std::vector<BondedInterface>
   for (size_t i = 0; i < blocks_.size(); ++i) {
     scratch_[i].resize(blocks_[i].plies);
     for (auto& s : scratch_[i]) {
-      const size_t n = 3 * (max_nx + 1);
+      const size_t n = 3 * static_cast<size_t>(force_stride_);
       s.fx.assign(n, 0.0);
       s.fy_a.assign(n, 0.0);
       s.fy_b.assign(n, 0.0);
@@ -278,7 +301,7 @@ RowForces PlyUpdater::Elements(int ply, int j, const Block& b, Scratch& s, doubl
   PlyState& p = (*plies_)[ply];
   const PlyPlan& plan = plans_[ply];
   const int nx = p.nx;
-  const int stride = nx + 1;
+  const int stride = force_stride_;
   // fx padded by one zero in front of each component: element -1 is absent.
   double* fx = s.fx.data() + 1;
   if (j == b.j0) {
@@ -297,10 +320,10 @@ RowForces PlyUpdater::Elements(int ply, int j, const Block& b, Scratch& s, doubl
     // The other own buffer holds `below`, which the row's nodes still need.
     double* buf = s.next_own == 0 ? s.fy_a.data() : s.fy_b.data();
     s.next_own ^= 1;
-    YRow(p, j, plan.y_fn[energy], dt, buf);
+    YRow(p, j, plan.y_fn[energy], dt, buf, stride);
     above = buf;
   }
-  const RowForces f{fx, stride, s.below, above, nx};
+  const RowForces f{fx, s.below, above, stride};
   s.below = above;
   return f;
 }
@@ -337,7 +360,8 @@ void PlyUpdater::Step(ThreadPool& pool, double dt, bool energy) {
     pool.ParallelFor(static_cast<int>(boundary_.size()), [&](int i) {
       const auto [k, b] = boundary_[i];
       PlyPlan& plan = plans_[k];
-      YRow((*plies_)[k], plan.boundary_rows[b], plan.y_fn[energy], dt, plan.boundary_force[b].data());
+      YRow((*plies_)[k], plan.boundary_rows[b], plan.y_fn[energy], dt, plan.boundary_force[b].data(),
+           force_stride_);
     });
   }
   pool.ParallelFor(static_cast<int>(blocks_.size()),

@@ -26,15 +26,22 @@
 namespace laminate::solver::internal {
 
 // The element forces on the nodes of one row: x-elements on their b end
-// (`fx`, three components `stride` apart, padded so that fx[-1] is 0),
-// y-elements below and above the row (three components nx apart).
+// (`fx`, padded so that fx[-1] is 0), y-elements below and above the row.
+// Each buffer holds three components `stride` apart.
 struct RowForces {
   const double* fx;
-  int stride;
   const double* below;
   const double* above;
-  int nx;
+  int stride;
 };
+
+// The stride of the force buffers when every row fits in it (nx + 1 <= it):
+// a constant, so that the node loops address a buffer's three components
+// from one register (the bonded-pair loop has more pointers than registers
+// and reloads them from the stack). Longer rows use nx + 1. Not a power of
+// two: at 256 (2 KiB) every other component stream lay 4 KiB from another,
+// and the published run was 6.5 % slower, not faster (BENCHMARKS.md).
+inline constexpr int kFixedForceStride = 264;
 
 class PlyUpdater {
  public:
@@ -42,7 +49,8 @@ class PlyUpdater {
   // thread). With `fuse_bonds`, bonded interfaces of `interfaces` whose two
   // plies share a grid are merged in the update and marked `fused`.
   void Init(std::vector<PlyState>* plies, std::vector<BondedInterface>* interfaces,
-            bool fuse_bonds, bool bond_both_directions, int blocks_per_ply);
+            bool fuse_bonds, bool bond_both_directions, int blocks_per_ply,
+            bool fixed_force_stride = true);
   // One step of every ply. `energy`: also record stored energy per row.
   void Step(ThreadPool& pool, double dt_s, bool energy);
 
@@ -80,6 +88,7 @@ class PlyUpdater {
   std::vector<std::pair<int, int>> boundary_;   // (ply, boundary index) of every pre-pass row
   std::vector<BondedInterface>* interfaces_ = nullptr;
   bool bond_both_directions_ = false;
+  int force_stride_ = kFixedForceStride;  // of every force buffer
 };
 
 }  // namespace laminate::solver::internal

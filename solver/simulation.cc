@@ -47,7 +47,7 @@ class SimulationImpl : public Simulation {
     // threads with one block each, 1.86-1.94x with four; BENCHMARKS.md).
     updater_.Init(&m_.plies, &m_.interfaces, opt.merge_bonds_in_update,
                   scene.model.bond_break_both_directions,
-                  pool_.threads() == 1 ? 1 : 4 * pool_.threads());
+                  pool_.threads() == 1 ? 1 : 4 * pool_.threads(), opt.fixed_force_stride);
     if (!opt.intact_row_kernels)
       for (internal::PlyState& p : m_.plies)
         for (internal::ElementSet* s : {&p.ex, &p.ey})

@@ -41,6 +41,11 @@ struct SimulationOptions {
   // (solver/fibre_elements.cc); a row leaves it at its first failure. The
   // same bits either way; off to test that and to measure what it saves.
   bool intact_row_kernels = true;
+  // Force buffers of rows up to kFixedForceStride - 1 nodes use that constant
+  // stride (solver/ply_update.h), wider rows nx + 1; off: nx + 1 for every
+  // row. The same bits either way; off to test the wide rows' path on any
+  // grid and to measure what the constant saves.
+  bool fixed_force_stride = true;
 };
 
 class Simulation {

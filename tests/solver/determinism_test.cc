@@ -152,6 +152,34 @@ TEST(DeterminismTest, IntactRowKernelsChangeNoResult) {
   }
 }
 
+// Rows of up to kFixedForceStride - 1 nodes keep their element forces at a
+// constant stride, wider rows at nx + 1 (SimulationOptions::
+// fixed_force_stride, solver/ply_update.h): claimed the same bits. Checked on
+// the bonded pair of plies (the fused pair update, quarter and full model:
+// both mirror planes and none, block boundary rows at 2 threads) and on a
+// lone ply (the node update), with failures during the run.
+TEST(DeterminismTest, FixedForceStrideChangesNoResult) {
+  for (Symmetry symmetry : {Symmetry::kQuarter, Symmetry::kFull}) {
+    Scene s = PublishedScene(150.0, symmetry);
+    s.controls.end_time_s = symmetry == Symmetry::kFull ? 100e-6 : 150e-6;
+    s.controls.snapshot_times_s = {50e-6};
+    for (int threads : symmetry == Symmetry::kFull ? std::vector<int>{2} : std::vector<int>{1, 2}) {
+      const OffAndOn r = RunOffAndOn(s, threads, &SimulationOptions::fixed_force_stride);
+      EXPECT_GT(r.on.summary.failed_elements, 0);
+      ExpectSameResult(r.off, r.on,
+                       std::string(symmetry == Symmetry::kFull ? "full" : "quarter") +
+                           " model, fixed vs row stride, " + std::to_string(threads) + " threads");
+    }
+  }
+  Scene one = PublishedScene(150.0);
+  one.plies.resize(1);
+  one.interfaces.clear();
+  one.controls.end_time_s = 100e-6;
+  const OffAndOn r = RunOffAndOn(one, 1, &SimulationOptions::fixed_force_stride);
+  EXPECT_GT(r.on.summary.failed_elements, 0);
+  ExpectSameResult(r.off, r.on, "one ply, fixed vs row stride");
+}
+
 // Bonded pairs are merged inside the ply update, with the pairs the sphere
 // or an inter-ply push may touch deferred to after the push-out
 // (solver/bonds.h). A stack of three plies (two bonded interfaces in one

@@ -87,7 +87,7 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
                                                                         fx, fy, fz);
   }
   const double inv_l0 = 1.0 / set.rest_length_m;
-  const double area = set.area_m2;
+  const double neg_area = -set.area_m2;
   const double volume = set.area_m2 * set.rest_length_m;
   const double mu2_over_dt = kKind == Kind::kElastic ? 0.0 : set.zener.mu2 / dt;
   const double uniform_strength = set.strength_pa;
@@ -159,12 +159,16 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
     }
     if constexpr (kKind == Kind::kZenerExp) eps_old[k] = eps;
     if constexpr (kEnergy) t_stored[k] = f * EnergyDensity<kKind>(law.modulus, zp, eps, e2_new);
-    // Force on end b: -T d/len; T = sigma A f. len > 0 unless two nodes
-    // coincide, where eps = -1 gives sigma = 0.
-    const double t_over_len = sigma * area * f / std::max(len, 1e-300);
-    fx[k] = -t_over_len * dx;
-    fy[k] = -t_over_len * dy;
-    fz[k] = -t_over_len * dz;
+    // Force on end b: -T d/len; T = sigma A f, the minus sign carried by
+    // neg_area (negation is exact, so the same bits as -(T/len) d, one
+    // instruction fewer). len > 0 unless two nodes coincide, where eps = -1
+    // gives sigma = 0: len + 1e-300 keeps 0/0 out. It is len itself for any
+    // len >= 1e-284 m (1e-300 is below half its last place; max(len, 1e-300),
+    // its bits too, costs GCC a compare and a blend: it will not emit maxpd).
+    const double neg_t_over_len = sigma * neg_area * f / (len + 1e-300);
+    fx[k] = neg_t_over_len * dx;
+    fy[k] = neg_t_over_len * dy;
+    fz[k] = neg_t_over_len * dz;
     if constexpr (kFail) {
       const double limit = kScatter ? strength[k] : uniform_strength;
       over |= static_cast<int64_t>(sigma > limit) & static_cast<int64_t>(f > 0.0);

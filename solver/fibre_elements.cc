@@ -171,7 +171,8 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
     fz[k] = neg_t_over_len * dz;
     if constexpr (kFail) {
       const double limit = kScatter ? strength[k] : uniform_strength;
-      over |= static_cast<int64_t>(sigma > limit) & static_cast<int64_t>(f > 0.0);
+      // All ones, not 1: the compare's own mask, no AND to make it 0/1.
+      over |= -(static_cast<int64_t>(sigma > limit) & static_cast<int64_t>(f > 0.0));
     }
   }
   if constexpr (kIntact) {

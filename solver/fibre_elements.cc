@@ -143,6 +143,9 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
       sigma = is_taut ? law.modulus * (eps - taut) : 0.0;
       e2_new = is_taut ? taut : slack;
     }
+    // The failure test's stress: the law's, as in the scan after the loop
+    // (the artificial viscous stress added below is numerical, not loading).
+    const double sigma_law = sigma;
     if constexpr (kViscous) {
       const double de = eps - eps_old[k];
       const double q = sigma > 0.0 ? visc_over_dt * de : 0.0;  // taut elements only
@@ -172,7 +175,7 @@ __attribute__((noinline)) void ElementRow(ElementSet& set, int row, int e0, int 
     if constexpr (kFail) {
       const double limit = kScatter ? strength[k] : uniform_strength;
       // All ones, not 1: the compare's own mask, no AND to make it 0/1.
-      over |= -(static_cast<int64_t>(sigma > limit) & static_cast<int64_t>(f > 0.0));
+      over |= -(static_cast<int64_t>(sigma_law > limit) & static_cast<int64_t>(f > 0.0));
     }
   }
   if constexpr (kIntact) {

@@ -21,7 +21,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 repeats=${1:-5}
 command -v lmp >/dev/null || { echo "peer_lammps: no lmp (apt-get install lammps)" >&2; exit 2; }
-bench=build/bench/solver_bench
+bench=${SOLVER_BENCH:-build/bench/solver_bench}  # another build: SOLVER_BENCH=path
 [ -x "$bench" ] || { echo "peer_lammps: build $bench first" >&2; exit 2; }
 work=$(mktemp -d)
 if [ "${KEEP:-0}" = 1 ]; then echo "peer_lammps: outputs in $work"; else trap 'rm -rf "$work"' EXIT; fi

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <string>
+#include <vector>
 
 #include "gtest/gtest.h"
 #include "tests/solver/scenes.h"
@@ -127,50 +129,44 @@ TEST(DeterminismTest, FlushingSubnormalsChangesNoResult) {
   }
 }
 
+// A switch that must change no bit, off then on, on the published scene at
+// 150 m/s as a quarter model (1 and 2 threads) and as a full one (2 threads
+// only, its blocks' boundary rows; bits do not depend on the count:
+// ThreadsAndRepeatsAreBitIdentical), with fibre failures during the run.
+void ExpectQuarterAndFullUnchanged(bool SimulationOptions::*option, const std::string& what) {
+  for (Symmetry symmetry : {Symmetry::kQuarter, Symmetry::kFull}) {
+    Scene s = PublishedScene(150.0, symmetry);
+    s.controls.end_time_s = symmetry == Symmetry::kFull ? 100e-6 : 150e-6;
+    s.controls.snapshot_times_s = {90e-6};
+    for (int threads : symmetry == Symmetry::kFull ? std::vector<int>{2} : std::vector<int>{1, 2}) {
+      const OffAndOn r = RunOffAndOn(s, threads, option);
+      EXPECT_GT(r.on.summary.failed_elements, 0) << what;
+      ExpectSameResult(r.off, r.on,
+                       std::string(symmetry == Symmetry::kFull ? "full" : "quarter") + " model, " +
+                           what + ", " + std::to_string(threads) + " threads");
+    }
+  }
+}
+
 // Rows of elements with every area factor 1 (or 0.5 for the first, on the
 // symmetry line x = 0) run a kernel that reads no factor and halves the
 // first element's results instead (SimulationOptions::intact_row_kernels):
 // claimed the same bits as the general kernel. Checked on the quarter model
 // (rows of both kinds, and the half-area rows on y = 0 that never take it)
-// and the full one, with fibre failures moving rows off it mid-run, at 1
-// and 2 threads.
+// and the full one, with fibre failures moving rows off it mid-run.
 TEST(DeterminismTest, IntactRowKernelsChangeNoResult) {
-  for (Symmetry symmetry : {Symmetry::kQuarter, Symmetry::kFull}) {
-    Scene s = PublishedScene(150.0, symmetry);
-    s.controls.end_time_s = symmetry == Symmetry::kFull ? 100e-6 : 150e-6;
-    s.controls.snapshot_times_s = {90e-6};
-    // The full model at 2 threads only (bits do not depend on the count:
-    // ThreadsAndRepeatsAreBitIdentical): its blocks' boundary rows.
-    for (int threads : symmetry == Symmetry::kFull ? std::vector<int>{2} : std::vector<int>{1, 2}) {
-      const OffAndOn r = RunOffAndOn(s, threads, &SimulationOptions::intact_row_kernels);
-      EXPECT_GT(r.on.summary.failed_elements, 0) << "no row left the intact kernel";
-      ExpectSameResult(r.off, r.on,
-                       std::string(symmetry == Symmetry::kFull ? "full" : "quarter") +
-                           " model, intact-row kernels vs general, " + std::to_string(threads) +
-                           " threads");
-    }
-  }
+  ExpectQuarterAndFullUnchanged(&SimulationOptions::intact_row_kernels,
+                                "intact-row kernels vs general");
 }
 
 // Rows of up to kFixedForceStride - 1 nodes keep their element forces at a
 // constant stride, wider rows at nx + 1 (SimulationOptions::
 // fixed_force_stride, solver/ply_update.h): claimed the same bits. Checked on
 // the bonded pair of plies (the fused pair update, quarter and full model:
-// both mirror planes and none, block boundary rows at 2 threads) and on a
-// lone ply (the node update), with failures during the run.
+// both mirror planes and none) and on a lone ply (the node update), with
+// failures during the run.
 TEST(DeterminismTest, FixedForceStrideChangesNoResult) {
-  for (Symmetry symmetry : {Symmetry::kQuarter, Symmetry::kFull}) {
-    Scene s = PublishedScene(150.0, symmetry);
-    s.controls.end_time_s = symmetry == Symmetry::kFull ? 100e-6 : 150e-6;
-    s.controls.snapshot_times_s = {50e-6};
-    for (int threads : symmetry == Symmetry::kFull ? std::vector<int>{2} : std::vector<int>{1, 2}) {
-      const OffAndOn r = RunOffAndOn(s, threads, &SimulationOptions::fixed_force_stride);
-      EXPECT_GT(r.on.summary.failed_elements, 0);
-      ExpectSameResult(r.off, r.on,
-                       std::string(symmetry == Symmetry::kFull ? "full" : "quarter") +
-                           " model, fixed vs row stride, " + std::to_string(threads) + " threads");
-    }
-  }
+  ExpectQuarterAndFullUnchanged(&SimulationOptions::fixed_force_stride, "fixed vs row stride");
   Scene one = PublishedScene(150.0);
   one.plies.resize(1);
   one.interfaces.clear();

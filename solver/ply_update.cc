@@ -34,10 +34,11 @@ void XRow(PlyState& p, int j, ElementRowFn fn, double dt, double* f, int stride)
 // The velocity increment F dt/m of node i of a row (eqs. 3 and 2): the
 // forces of the x-elements on their b end (padded: ex[i - 1] is the element
 // left of the node), of the y-elements below and above the row.
-// kStride: the buffers' stride if it is kFixedForceStride, else 0 (f.stride).
 struct Increment {
   double x, y, z;
 };
+// kStride: the buffers' stride when it is kFixedForceStride (a constant the
+// loop can fold into its addresses), else 0 (f.stride, read at run time).
 template <int kStride>
 [[gnu::always_inline]] inline Increment NodeIncrement(const RowForces& f, int i, double dtm) {
   const int s = kStride ? kStride : f.stride;

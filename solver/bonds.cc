@@ -30,12 +30,12 @@ void MergeAll(const PairArrays& p, const double* __restrict wa, const double* __
 // at the mass-weighted mean (returns true). Branch-free, so that the row loop
 // vectorises: every pair is merged or kept by a select. The row pass and the
 // deferred pass both run this, so a pair gets the same bits in either.
-[[gnu::always_inline]] inline bool MergeOrBreak(const PairArrays& p, const double* __restrict wa,
-                                                const double* __restrict wb, int n, bool is_bonded,
-                                                bool both, double d2max) {
+// ca, cb: the pair's merge weights.
+[[gnu::always_inline]] inline bool MergeOrBreak(const PairArrays& p, double ca, double cb, int n,
+                                                bool is_bonded, bool both, double d2max) {
   const bool breaks = is_bonded & Opens(p, n, both, d2max);
   const bool merge = is_bonded & !breaks;
-  const NodeMotion m = Mean(p, wa[n], wb[n], n);
+  const NodeMotion m = Mean(p, ca, cb, n);
   p.ax[n] = SelectBits(merge, m.x, p.ax[n]), p.bx[n] = SelectBits(merge, m.x, p.bx[n]);
   p.ay[n] = SelectBits(merge, m.y, p.ay[n]), p.by[n] = SelectBits(merge, m.y, p.by[n]);
   p.az[n] = SelectBits(merge, m.z, p.az[n]), p.bz[n] = SelectBits(merge, m.z, p.bz[n]);
@@ -45,19 +45,44 @@ void MergeAll(const PairArrays& p, const double* __restrict wa, const double* __
   return merge;
 }
 
-// Before any parallel use (Defer, or Apply's own pass).
+// Pairs [n0, n1) merged or broken, the deferred ones (bonded = 2) left as
+// they are; returns whether a bond broke. kHalf: as MergeAll.
+template <bool kHalf>
+int MergeOrBreakRow(const PairArrays& p, const double* __restrict wa, const double* __restrict wb,
+                    double* __restrict bonded, int n0, int n1, bool both, double d2max) {
+  int broke = 0;
+#pragma GCC ivdep
+  for (int n = n0; n < n1; ++n) {
+    const double state = bonded[n];
+    const bool is_bonded = state == 1.0;
+    const bool merged = MergeOrBreak(p, kHalf ? 0.5 : wa[n], kHalf ? 0.5 : wb[n], n, is_bonded,
+                                     both, d2max);
+    broke |= static_cast<int>(is_bonded) & static_cast<int>(!merged);
+    bonded[n] = SelectBits(state == 2.0, 2.0, merged ? 1.0 : 0.0);
+  }
+  return broke;
+}
+
+// Before any parallel use (Defer, or Apply's own pass). Equal masses (every
+// weight 1/2, the common stack) store no weights: 16 B per pair that no pass
+// would read.
 void EnsureMergeWeights(const PlyState& a, const PlyState& b, BondedInterface& bi) {
+  if (bi.merge_weights_ready) return;
+  bi.merge_weights_ready = true;
   const size_t pairs = static_cast<size_t>(a.nodes());
-  if (bi.merge_wa.size() == pairs) return;
   // The same two divisions the merge did per step: the same bits.
+  bi.merge_weights_half = true;
+  for (size_t n = 0; n < pairs && bi.merge_weights_half; ++n) {
+    const double w = a.mass[n] + b.mass[n];
+    bi.merge_weights_half = a.mass[n] / w == 0.5 && b.mass[n] / w == 0.5;
+  }
+  if (bi.merge_weights_half) return;
   bi.merge_wa.resize(pairs);
   bi.merge_wb.resize(pairs);
-  bi.merge_weights_half = true;
   for (size_t n = 0; n < pairs; ++n) {
     const double w = a.mass[n] + b.mass[n];
     bi.merge_wa[n] = a.mass[n] / w;
     bi.merge_wb[n] = b.mass[n] / w;
-    bi.merge_weights_half &= bi.merge_wa[n] == 0.5 && bi.merge_wb[n] == 0.5;
   }
 }
 
@@ -89,15 +114,9 @@ void MergeBondedRow(PlyState& a, PlyState& b, BondedInterface& bi, bool both_dir
       MergeAll<false>(p, wa, wb, n0, n1);
     return;
   }
-  int broke = 0;
-#pragma GCC ivdep
-  for (int n = n0; n < n1; ++n) {
-    const double state = bonded[n];
-    const bool is_bonded = state == 1.0;
-    const bool merged = MergeOrBreak(p, wa, wb, n, is_bonded, both_directions, d2max);
-    broke |= static_cast<int>(is_bonded) & static_cast<int>(!merged);
-    bonded[n] = SelectBits(state == 2.0, 2.0, merged ? 1.0 : 0.0);
-  }
+  const int broke = bi.merge_weights_half
+                       ? MergeOrBreakRow<true>(p, wa, wb, bonded, n0, n1, both_directions, d2max)
+                       : MergeOrBreakRow<false>(p, wa, wb, bonded, n0, n1, both_directions, d2max);
   if (broke) bi.row_new_debond[j] = 1;
 }
 
@@ -126,36 +145,38 @@ void BondStage::Defer(const std::vector<PlyState>& plies, BondedInterface& bi,
 double BondStage::CorrectionLoss(
     const std::vector<PlyState>& plies, const BondedInterface& bi,
     const std::vector<const std::vector<VelocityCorrection>*>& corrections) {
-  // Gather the corrections of each bonded pair's two nodes.
-  touched_.clear();
-  const int n_nodes = plies[bi.upper].nodes();
-  if (ca_.size() < 3 * static_cast<size_t>(n_nodes)) {
-    ca_.assign(3 * n_nodes, 0.0);
-    cb_.assign(3 * n_nodes, 0.0);
-  }
+  // The corrections of bonded pairs' nodes, gathered by pair: a list sorted
+  // by node, each node's corrections in the order they were made (the sums
+  // below add them in that order). A few hundred a step, against a dense
+  // array of 6 doubles per pair (24 B per node, written in full once).
+  gathered_.clear();
   for (const auto* list : corrections) {
     for (const VelocityCorrection& c : *list) {
       if (c.ply != bi.upper && c.ply != bi.upper + 1) continue;
       if (bi.bonded[c.node] == 0.0) continue;
-      std::vector<double>& dst = c.ply == bi.upper ? ca_ : cb_;
-      dst[3 * c.node] += c.dvx, dst[3 * c.node + 1] += c.dvy, dst[3 * c.node + 2] += c.dvz;
-      touched_.push_back(c.node);
+      gathered_.push_back({c.node, static_cast<int>(gathered_.size()), c.ply == bi.upper, c.dvx,
+                           c.dvy, c.dvz});
     }
   }
-  std::sort(touched_.begin(), touched_.end());
-  touched_.erase(std::unique(touched_.begin(), touched_.end()), touched_.end());
+  std::sort(gathered_.begin(), gathered_.end(), [](const Gathered& l, const Gathered& r) {
+    return l.node != r.node ? l.node < r.node : l.order < r.order;
+  });
   const PlyState& a = plies[bi.upper];
   const PlyState& b = plies[bi.upper + 1];
   double lost = 0.0;
-  for (int n : touched_) {
-    double* pa = &ca_[3 * n];
-    double* pb = &cb_[3 * n];
+  for (size_t k = 0; k < gathered_.size();) {
+    const int n = gathered_[k].node;
+    double pa[3] = {0.0, 0.0, 0.0}, pb[3] = {0.0, 0.0, 0.0};
+    for (; k < gathered_.size() && gathered_[k].node == n; ++k) {
+      const Gathered& g = gathered_[k];
+      double* dst = g.upper ? pa : pb;
+      dst[0] += g.dv[0], dst[1] += g.dv[1], dst[2] += g.dv[2];
+    }
     if (!Breaks(a, b, bi, n)) {
       const double mu = a.mass[n] * b.mass[n] / (a.mass[n] + b.mass[n]);
       const double rx = a.vx[n] - b.vx[n], ry = a.vy[n] - b.vy[n], rz = a.vz[n] - b.vz[n];
       lost += 0.5 * mu * (rx * (pa[0] - pb[0]) + ry * (pa[1] - pb[1]) + rz * (pa[2] - pb[2]));
     }
-    pa[0] = pa[1] = pa[2] = pb[0] = pb[1] = pb[2] = 0.0;
   }
   return lost;
 }
@@ -174,7 +195,9 @@ BondStepResult BondStage::Apply(
     const double d2max = bi.delta_debond_m * bi.delta_debond_m;
     for (int n : bi.deferred) {
       const bool merged =
-          MergeOrBreak(p, bi.merge_wa.data(), bi.merge_wb.data(), n, true, both_directions_, d2max);
+          bi.merge_weights_half
+              ? MergeOrBreak(p, 0.5, 0.5, n, true, both_directions_, d2max)
+              : MergeOrBreak(p, bi.merge_wa[n], bi.merge_wb[n], n, true, both_directions_, d2max);
       if (!merged) bi.row_new_debond[n / a.nx] = 1;
       bi.bonded[n] = merged ? 1.0 : 0.0;
     }

@@ -75,8 +75,12 @@ class BondStage {
   bool Breaks(const PlyState& a, const PlyState& b, const BondedInterface& bi, int n) const;
   double CorrectionLoss(const std::vector<PlyState>& plies, const BondedInterface& bi,
                         const std::vector<const std::vector<VelocityCorrection>*>& corrections);
-  std::vector<int> touched_;
-  std::vector<double> ca_, cb_;
+  struct Gathered {  // one correction of a bonded pair's node
+    int node, order;
+    bool upper;  // of the impact-side ply's node
+    double dv[3];
+  };
+  std::vector<Gathered> gathered_;
   bool both_directions_;
   int rows_per_task_;
 };

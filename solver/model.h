@@ -130,9 +130,10 @@ struct BondedInterface {
   std::vector<double> bond_area_m2;  // L^2 x node weight
   // Merge weights m_a / (m_a + m_b) and m_b / (m_a + m_b) per node pair:
   // constant, so computed once (BondStage) instead of two divisions per pair
-  // per step.
+  // per step; empty when every weight is 1/2 (equal masses).
   std::vector<double> merge_wa, merge_wb;
-  bool merge_weights_half = false;  // every weight is 1/2 (equal masses)
+  bool merge_weights_half = false;
+  bool merge_weights_ready = false;  // the two above are set
   double merge_lost_j = 0;              // modelled part, so far
   std::vector<uint8_t> row_new_debond;
   std::vector<int32_t> debonded_nodes;  // debonded (or never bonded) distal nodes

@@ -203,6 +203,39 @@ TEST_P(PublishedEnergyTest, LedgerClosesAtAQuarterOfTheLimit) {
   EXPECT_LT(s.max_energy_residual, 0.01);
 }
 
+// Bonded plies of unequal mass (the distal ply 1.6 x heavier): a bonded
+// pair moves at its mass-weighted mean (SPEC §6), so its merge weights are
+// m_a / (m_a + m_b), not 1/2; weights off by that much put energy into the
+// network that the ledger does not book. Run in the update (two plies, the
+// fused pair update), as one pass after the push-out, and as a stack of three
+// (the row merge), at 0.25 x the limit to 150 us, with debonding.
+TEST(EnergyTest, LedgerClosesWithBondedPliesOfUnequalMass) {
+  for (int plies : {2, 3}) {
+    for (bool in_update : {true, false}) {
+      Scene scene = PublishedScene(300.0);
+      scene.controls.time_step_safety = 0.25;
+      scene.controls.end_time_s = 150e-6;
+      if (plies == 3) {
+        scene.plies.push_back(scene.plies[0]);
+        scene.interfaces.push_back(scene.interfaces[0]);
+      }
+      scene.plies[1].areal_density_kg_m2 *= 1.6;
+      SimulationOptions opt;
+      opt.merge_bonds_in_update = in_update;
+      const RunResult r = RunScene(scene, opt);
+      const Summary& s = r.summary;
+      const std::string what = std::to_string(plies) + " plies, merged " +
+                               (in_update ? "in the update" : "in one pass");
+      std::printf("[energy] unequal bonded plies, %s: %s, max residual %.4g, delaminated %.4g m2\n",
+                  what.c_str(), OutcomeName(s.outcome), s.max_energy_residual,
+                  s.delaminated_area_m2);
+      EXPECT_NE(s.outcome, Outcome::kUnstable) << what << ": " << s.stop_reason;
+      EXPECT_GT(s.delaminated_area_m2, 0) << what;
+      EXPECT_LT(s.max_energy_residual, 0.01) << what;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Velocities, PublishedEnergyTest, ::testing::Values(100.0, 400.0),
                          [](const ::testing::TestParamInfo<double>& i) {
                            return "V" + std::to_string(static_cast<int>(i.param));

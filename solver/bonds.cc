@@ -122,7 +122,8 @@ void MergeBondedRow(PlyState& a, PlyState& b, BondedInterface& bi, bool both_dir
 
 void BondStage::Defer(const std::vector<PlyState>& plies, BondedInterface& bi,
                       const std::vector<SearchWindow>& windows,
-                      const std::vector<const std::vector<VelocityCorrection>*>& corrections) {
+                      const std::vector<const std::vector<VelocityCorrection>*>& corrections,
+                      const BondedInterface* above) {
   EnsureMergeWeights(plies[bi.upper], plies[bi.upper + 1], bi);
   bi.deferred.clear();
   if (!bi.fused) return;
@@ -140,6 +141,11 @@ void BondStage::Defer(const std::vector<PlyState>& plies, BondedInterface& bi,
   for (const auto* list : corrections)
     for (const VelocityCorrection& c : *list)
       if (c.ply == bi.upper || c.ply == bi.upper + 1) defer(c.node);
+  // A pair of the interface above deferred: its merge, after the push-out,
+  // moves this interface's upper node, so this pair's merge must come after
+  // it too (one pass merges the interfaces in stack order).
+  if (above != nullptr && above->fused && above->upper + 1 == bi.upper)
+    for (int n : above->deferred) defer(n);
 }
 
 double BondStage::CorrectionLoss(

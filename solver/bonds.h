@@ -30,7 +30,9 @@
 // sphere's search window, or pushed by inter-ply contact the step before) is
 // marked deferred (bonded = 2) before the step and merged afterwards, alone,
 // in Apply, exactly as the whole pass did: the results are bit for bit those
-// of one pass after the sphere push-out. A stack of exactly two plies goes
+// of one pass after the sphere push-out. In a stack, a pair under a deferred
+// pair of the interface above is deferred too: the merge above moves its
+// upper node. A stack of exactly two plies goes
 // further (ply_update.cc, StepBondedPair): a bonded pair, which shares its
 // position and velocity, is moved as one node of mass m_a + m_b under
 // F_a + F_b, the same motion rounded differently, with eq. (8) on the
@@ -59,10 +61,13 @@ class BondStage {
       : both_directions_(both_directions), rows_per_task_(rows_per_task) {}
   // Before the ply update of a fused interface: mark deferred the bonded
   // pairs that `windows` (sphere search windows) or `corrections` (inter-ply
-  // pushes since the last merge) may touch.
+  // pushes since the last merge) may touch, and those under a deferred pair
+  // of `above` (the interface before it in the stack, deferred first; null
+  // for the first).
   void Defer(const std::vector<PlyState>& plies, BondedInterface& bi,
              const std::vector<SearchWindow>& windows,
-             const std::vector<const std::vector<VelocityCorrection>*>& corrections);
+             const std::vector<const std::vector<VelocityCorrection>*>& corrections,
+             const BondedInterface* above);
   // After the sphere push-out: the deferred pairs of a fused interface, or
   // every pair of one that is not, then the bookkeeping of new debonds.
   // `corrections`: kinematic corrections since the last merge (any plies).

@@ -271,8 +271,10 @@ RunResult SimulationImpl::Run(Observer* observer) {
       if (!m_.interfaces[k].debonded_nodes.empty()) contacts_[k].BeforeStep(m_.plies, m_.interfaces[k]);
     // Pairs the sphere's search window or last step's inter-ply pushes may
     // have touched when the merge is due are merged after the push-out.
-    for (auto& bi : m_.interfaces)
-      if (bi.has_bonds) bonds_.Defer(m_.plies, bi, contact_.windows(), ply_push_lists_);
+    for (size_t k = 0; k < m_.interfaces.size(); ++k)
+      if (m_.interfaces[k].has_bonds)
+        bonds_.Defer(m_.plies, m_.interfaces[k], contact_.windows(), ply_push_lists_,
+                     k > 0 ? &m_.interfaces[k - 1] : nullptr);
     // 1. Plies: element forces at t, free updates to t + dt; the bonded pairs
     // of a fused interface are merged row by row as they move.
     updater_.Step(pool_, dt, energy);

@@ -181,20 +181,30 @@ TEST(DeterminismTest, FixedForceStrideChangesNoResult) {
 // (solver/bonds.h). A stack of three plies (two bonded interfaces in one
 // group) merges row by row after each ply moved the row: claimed the same
 // bits as one merge pass after the push-out. Checked with debonding,
-// inter-ply contact and failures, at 1 and 2 threads.
+// inter-ply contact and failures, at 1 and 2 threads. At a quarter of the
+// limit the plies' search windows differ in size, so that a pair of the
+// first interface is deferred where the pair under it is not: the second
+// interface's pair must then wait too (BondStage::Defer's `above`; merged in
+// the update, it had its middle node moved by the first one's merge after
+// it, and the results parted at 41 us).
 TEST(DeterminismTest, MergingBondsInTheUpdateChangesNoResult) {
-  Scene three = PublishedScene(300.0);  // thicker: faster, so that it fails within the time
-  three.controls.end_time_s = 150e-6;
-  three.controls.snapshot_times_s = {100e-6};
-  three.plies.push_back(three.plies[0]);
-  three.interfaces.push_back(three.interfaces[0]);
-  for (int threads : {1, 2}) {
-    const OffAndOn r = RunOffAndOn(three, threads, &SimulationOptions::merge_bonds_in_update);
-    EXPECT_GT(r.on.summary.failed_elements, 0);
-    EXPECT_GT(r.on.summary.delaminated_area_m2, 0);
-    EXPECT_GT(r.on.summary.ledger.ply_contact_lost_j, 0) << "no inter-ply contact to test";
-    ExpectSameResult(r.off, r.on, "3 plies, merged in the update vs one pass, " + std::to_string(threads) +
-                                      " threads");
+  for (double safety : {0.0, 0.25}) {
+    Scene three = PublishedScene(300.0);  // thicker: faster, so that it fails within the time
+    three.controls.end_time_s = 150e-6;
+    three.controls.snapshot_times_s = {100e-6};
+    if (safety > 0) three.controls.time_step_safety = safety;
+    three.plies.push_back(three.plies[0]);
+    three.interfaces.push_back(three.interfaces[0]);
+    for (int threads : {1, 2}) {
+      const OffAndOn r = RunOffAndOn(three, threads, &SimulationOptions::merge_bonds_in_update);
+      EXPECT_GT(r.on.summary.failed_elements, 0);
+      EXPECT_GT(r.on.summary.delaminated_area_m2, 0);
+      EXPECT_GT(r.on.summary.ledger.ply_contact_lost_j, 0) << "no inter-ply contact to test";
+      ExpectSameResult(r.off, r.on,
+                       "3 plies, merged in the update vs one pass, time step safety " +
+                           std::to_string(three.controls.time_step_safety) + ", " +
+                           std::to_string(threads) + " threads");
+    }
   }
 }
 

@@ -12,9 +12,11 @@
 //       the scene as a full model on a size x size target with the given
 //       element length (default 0.25 mm on 250 mm: 2 plies x 1001^2 nodes),
 //       N steps: memory per node (peak RSS / nodes), wall per step for each
-//       thread count, speed-up, and a hash of the series and summary (equal
-//       for any thread count); then two 1-thread runs side by side, whose
-//       speed-up is the host's ceiling for two threads at that minute
+//       thread count (over the whole run, and over the steps alone: between
+//       progress frames, without the one-off setup and ledger passes),
+//       speed-up, and a hash of the series and summary (equal for any thread
+//       count); then two 1-thread runs side by side, whose speed-up is the
+//       host's ceiling for two threads at that minute
 //   scaling_bench growth SCENE.json [--time S]
 //       time per run to a fixed simulated time against node count at 1 mm
 //       (target 1/2, 1, 2 x the scene's in each direction) and against
@@ -50,6 +52,7 @@
 
 #include "proto_convert/scene_convert.h"
 #include "proto_convert/scene_json.h"
+#include "solver/observer.h"
 #include "solver/simulation.h"
 
 namespace {
@@ -81,6 +84,30 @@ struct Run {
   RunResult result;
   double wall_s = 0;
   double cpu_s = 0;  // process CPU time of the run (all threads)
+  // Wall per step between the progress frames after steps 2 and the last
+  // one: the steps alone, without building the run's scratch, the initial
+  // and final ledger passes (one-off costs a full-length run does not feel).
+  double steady_step_s = 0;
+};
+
+// Timestamps of the progress frames (about one per 1 % of the end time).
+class FrameClock : public laminate::solver::Observer {
+ public:
+  laminate::solver::ObserverAction OnProgress(const laminate::solver::ProgressFrame& f) override {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    if (f.step >= 2 && first_step_ < 0) first_step_ = f.step, first_t_ = t;
+    last_step_ = f.step, last_t_ = t;
+    return laminate::solver::ObserverAction::kContinue;
+  }
+  double PerStep() const {
+    return last_step_ > first_step_ && first_step_ >= 0
+               ? (last_t_ - first_t_) / static_cast<double>(last_step_ - first_step_)
+               : 0.0;
+  }
+
+ private:
+  int64_t first_step_ = -1, last_step_ = -1;
+  double first_t_ = 0, last_t_ = 0;
 };
 
 double CpuSeconds() {
@@ -96,10 +123,12 @@ Run RunScene(const Scene& scene, int threads = 1, bool flush = true) {
   auto sim = Simulation::Create(scene, opt);
   if (!sim.ok()) Die(std::string(sim.status().message()));
   Run r;
+  FrameClock clock;
   const double cpu0 = CpuSeconds();
-  r.result = (*sim)->Run(nullptr);
+  r.result = (*sim)->Run(&clock);
   r.cpu_s = CpuSeconds() - cpu0;
   r.wall_s = r.result.summary.wall_time_s;
+  r.steady_step_s = clock.PerStep();
   return r;
 }
 
@@ -262,15 +291,19 @@ void Large(const Args& a) {
               "ledger sampled every %d steps (as in the full %.0f-step run)\n",
               LoadAverage().c_str(), a.scene.c_str(), a.size * 1e3, a.size * 1e3,
               a.element * 1e3, a.steps, stride, full_steps);
-  std::printf("| threads | nodes | wall per step ms (median of %d) | ns per node-step | speed-up | "
-              "CPU per step ms (all threads) | result hash |\n|---|---|---|---|---|---|---|\n",
+  // Two figures per step: the whole run's wall over its steps, and the steps
+  // alone (Run::steady_step_s), which leaves out the one-off passes that a
+  // 100-step run pays as much as a 650 000-step one.
+  std::printf("| threads | nodes | wall per step ms, whole run (median of %d) | steps alone ms | "
+              "ns per node-step (steps alone) | speed-up, whole run | speed-up, steps alone | "
+              "CPU per step ms (all threads) | result hash |\n|---|---|---|---|---|---|---|---|---|\n",
               a.repeats);
   // Interleaved: each repeat runs every thread count, then two independent
   // 1-thread runs side by side. The pair's speed-up (2 x the 1-thread time
   // over the pair's time) is what the host gives two threads that share
   // nothing at that minute: the ceiling for the 2-thread row beside it.
   const size_t nt = a.threads.size();
-  std::vector<std::vector<double>> w(nt + 1), c(nt + 1);
+  std::vector<std::vector<double>> w(nt + 1), c(nt + 1), st(nt + 1);
   std::vector<uint64_t> h(nt + 1, 0);
   long nodes = 0;
   double rss_one = 0;
@@ -280,6 +313,7 @@ void Large(const Args& a) {
       nodes = r.result.summary.nodes;
       w[t].push_back(r.wall_s / static_cast<double>(r.result.summary.steps));
       c[t].push_back(r.cpu_s / static_cast<double>(r.result.summary.steps));
+      st[t].push_back(r.steady_step_s);
       h[t] = ResultHash(r.result);
     }
     if (k == 0) rss_one = PeakRssMiB();  // before two models are alive at once
@@ -290,21 +324,23 @@ void Large(const Args& a) {
     const double steps = static_cast<double>(pair[0].result.summary.steps);
     w[nt].push_back(std::max(pair[0].wall_s, pair[1].wall_s) / steps);
     c[nt].push_back(0.5 * (pair[0].wall_s + pair[1].wall_s) / steps);  // mean of the two
+    st[nt].push_back(std::max(pair[0].steady_step_s, pair[1].steady_step_s));
     h[nt] = ResultHash(pair[0].result) == ResultHash(pair[1].result) ? ResultHash(pair[0].result) : 0;
   }
-  const double base = Median(w[0]);
+  const double base = Median(w[0]), base_st = Median(st[0]);
   for (size_t t = 0; t < nt; ++t) {
-    const double m = Median(w[t]);
-    std::printf("| %.0f | %ld | %.3f | %.2f | %.2f | %.3f | %016llx |\n", a.threads[t], nodes,
-                m * 1e3, m * 1e9 / nodes, base / m, Median(c[t]) * 1e3,
-                static_cast<unsigned long long>(h[t]));
+    const double m = Median(w[t]), ms = Median(st[t]);
+    std::printf("| %.0f | %ld | %.3f | %.3f | %.2f | %.2f | %.2f | %.3f | %016llx |\n",
+                a.threads[t], nodes, m * 1e3, ms * 1e3, ms * 1e9 / nodes, base / m, base_st / ms,
+                Median(c[t]) * 1e3, static_cast<unsigned long long>(h[t]));
   }
   // Two whole runs in the pair's time: speed-up 2 x base / (the slower one).
-  const double mp = Median(w[nt]);
-  std::printf("| 2 x 1, side by side (each its own run) | 2 x %ld | %.3f (slower of the two) | "
-              "%.2f | %.2f (host ceiling) | %.3f (wall, mean of the two) | %016llx |\n",
-              nodes, mp * 1e3, mp * 1e9 / nodes, 2 * base / mp, Median(c[nt]) * 1e3,
-              static_cast<unsigned long long>(h[nt]));
+  const double mp = Median(w[nt]), mps = Median(st[nt]);
+  std::printf("| 2 x 1, side by side (each its own run) | 2 x %ld | %.3f (slower of the two) | %.3f | "
+              "%.2f | %.2f (host ceiling) | %.2f (host ceiling) | %.3f (wall, mean of the two) | "
+              "%016llx |\n",
+              nodes, mp * 1e3, mps * 1e3, mps * 1e9 / nodes, 2 * base / mp, 2 * base_st / mps,
+              Median(c[nt]) * 1e3, static_cast<unsigned long long>(h[nt]));
   const double rss_run = PeakRssMiB();
   std::printf("peak RSS: %.1f MiB before, %.1f MiB built, %.1f MiB after one run at a time, "
               "%.1f MiB with the side-by-side pair; (built - before) / nodes = %.0f bytes per "

@@ -197,7 +197,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
   const double k0 = 0.5 * proj.mass_kg * v0 * v0;
   losses_.projectile_initial_j = k0;
   std::vector<double> kinetic_rows;
-  losses_.initial_kinetic_j = k0 + internal::TargetKinetic(m_.plies, nullptr, &kinetic_rows);
+  losses_.initial_kinetic_j = k0 + internal::TargetKinetic(m_.plies, &pool_, &kinetic_rows);
 
   // Ledger samples: every `stride` steps; energy on that step and the next
   // (stored energy is averaged over t_n, t_n+1 around the half-step kinetic).

@@ -32,11 +32,11 @@
 // in Apply, exactly as the whole pass did: the results are bit for bit those
 // of one pass after the sphere push-out. In a stack, a pair under a deferred
 // pair of the interface above is deferred too: the merge above moves its
-// upper node. A stack of exactly two plies goes
-// further (ply_update.cc, StepBondedPair): a bonded pair, which shares its
-// position and velocity, is moved as one node of mass m_a + m_b under
-// F_a + F_b, the same motion rounded differently, with eq. (8) on the
-// separation (dv_b - dv_a) dt that the free updates would make.
+// upper node. A stack of exactly two plies goes further (ply_update.cc,
+// StepBondedPair): a bonded pair, which shares its position and velocity, is
+// moved as one node of mass m_a + m_b under F_a + F_b, the same motion
+// rounded differently, with eq. (8) on the separation (dv_b - dv_a) dt that
+// the free updates would make.
 #ifndef LAMINATE_SOLVER_BONDS_H_
 #define LAMINATE_SOLVER_BONDS_H_
 

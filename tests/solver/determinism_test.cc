@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gtest/gtest.h"
@@ -186,15 +187,17 @@ TEST(DeterminismTest, FixedForceStrideChangesNoResult) {
 // first interface is deferred where the pair under it is not: the second
 // interface's pair must then wait too (BondStage::Defer's `above`; merged in
 // the update, it had its middle node moved by the first one's merge after
-// it, and the results parted at 41 us).
+// it, and the results parted at 41 us). Once more with the middle ply 1.7 x
+// heavier (merge weights other than 1/2).
 TEST(DeterminismTest, MergingBondsInTheUpdateChangesNoResult) {
-  for (double safety : {0.0, 0.25}) {
+  for (auto [safety, heavy] : {std::pair{0.0, 1.0}, {0.25, 1.0}, {0.25, 1.7}}) {
     Scene three = PublishedScene(300.0);  // thicker: faster, so that it fails within the time
     three.controls.end_time_s = 150e-6;
     three.controls.snapshot_times_s = {100e-6};
     if (safety > 0) three.controls.time_step_safety = safety;
     three.plies.push_back(three.plies[0]);
     three.interfaces.push_back(three.interfaces[0]);
+    three.plies[1].areal_density_kg_m2 *= heavy;
     for (int threads : {1, 2}) {
       const OffAndOn r = RunOffAndOn(three, threads, &SimulationOptions::merge_bonds_in_update);
       EXPECT_GT(r.on.summary.failed_elements, 0);
@@ -202,8 +205,8 @@ TEST(DeterminismTest, MergingBondsInTheUpdateChangesNoResult) {
       EXPECT_GT(r.on.summary.ledger.ply_contact_lost_j, 0) << "no inter-ply contact to test";
       ExpectSameResult(r.off, r.on,
                        "3 plies, merged in the update vs one pass, time step safety " +
-                           std::to_string(three.controls.time_step_safety) + ", " +
-                           std::to_string(threads) + " threads");
+                           std::to_string(three.controls.time_step_safety) + ", middle ply x" +
+                           std::to_string(heavy) + ", " + std::to_string(threads) + " threads");
     }
   }
 }

@@ -290,5 +290,56 @@ TEST(DeterminismTest, ABondedPairsTwoNodesStayOneNode) {
   }
 }
 
+// Every switch that claims the same bits (threads, the intact-row kernels,
+// the constant force stride, subnormals, a stack's merge in the update), on
+// a sweep of scenes: 150 / 300 / 600 m/s, 0.25 / 0.5 / 0.9 x the limit, two
+// and three plies, the distal (middle) ply 1 or 1.7 x heavier, quarter and
+// (at 0.5 x, equal masses) full models; 42 scenes, 231 comparisons. By hand
+// (about 5 minutes): --gtest_also_run_disabled_tests. It found the stack
+// deferral fault of MergingBondsInTheUpdateChangesNoResult; 0 differences
+// since.
+TEST(DeterminismTest, DISABLED_SweepOfScenesKeepsEverySameBitsClaim) {
+  struct Switch {
+    const char* name;
+    void (*set)(SimulationOptions&);
+    bool stacks_only = false;  // the same bits for three plies or more only
+  };
+  const Switch switches[] = {
+      {"2 threads", [](SimulationOptions& o) { o.threads = 2; }},
+      {"3 threads", [](SimulationOptions& o) { o.threads = 3; }},
+      {"general kernels", [](SimulationOptions& o) { o.intact_row_kernels = false; }},
+      {"row stride", [](SimulationOptions& o) { o.fixed_force_stride = false; }},
+      {"subnormals kept", [](SimulationOptions& o) { o.flush_denormals = false; }},
+      {"merged in one pass", [](SimulationOptions& o) { o.merge_bonds_in_update = false; }, true},
+  };
+  for (double v : {150.0, 300.0, 600.0})
+    for (double safety : {0.25, 0.5, 0.9})
+      for (int plies : {2, 3})
+        for (double heavy : {1.0, 1.7})
+          for (Symmetry sym : {Symmetry::kQuarter, Symmetry::kFull}) {
+            if (sym == Symmetry::kFull && (safety != 0.5 || heavy != 1.0)) continue;
+            Scene s = PublishedScene(v, sym);
+            s.controls.time_step_safety = safety;
+            s.controls.end_time_s = sym == Symmetry::kFull ? 80e-6 : 150e-6;
+            s.controls.snapshot_times_s = {60e-6};
+            if (plies == 3) {
+              s.plies.push_back(s.plies[0]);
+              s.interfaces.push_back(s.interfaces[0]);
+            }
+            s.plies[1].areal_density_kg_m2 *= heavy;
+            const RunResult ref = testing::RunScene(s);
+            const std::string scene = std::to_string(static_cast<int>(v)) + " m/s, safety " +
+                                      std::to_string(safety) + ", " + std::to_string(plies) +
+                                      " plies, ply 1 x" + std::to_string(heavy) +
+                                      (sym == Symmetry::kFull ? ", full" : ", quarter");
+            for (const Switch& sw : switches) {
+              if (sw.stacks_only && plies < 3) continue;
+              SimulationOptions o;
+              sw.set(o);
+              ExpectSameResult(ref, testing::RunScene(s, o), scene + ": " + sw.name);
+            }
+          }
+}
+
 }  // namespace
 }  // namespace laminate::solver

@@ -636,8 +636,11 @@ TEST_F(ServiceTest, KillNineOfAWorkerMidJobRetriesTheJob) {
 
 TEST_F(ServiceTest, StalledWatcherIsToldItOverflowedAndResumes) {
   // 20000 progress events over a few seconds: a prompt watcher keeps up, a
-  // stalled one falls more than 5000 behind.
-  StartServer(1, {"--watch-buffer", "8", "--watch-max-lag", "5000"});
+  // stalled one falls more than 10000 (the server's default) behind. At a
+  // lag of 5000, half a second without a turn on a loaded CI host was enough
+  // for the prompt watcher to be told it overflowed (at event 9962, once);
+  // the stalled one still falls behind by 15000 and more (asserted below).
+  StartServer(1, {"--watch-buffer", "8", "--watch-max-lag", "10000"});
   v1::Scene scene = LongScene(25e-3);
   scene.mutable_controls()->set_progress_interval_s(25e-3 / 20000);
   Job job = SubmitOk(scene, true);

@@ -112,9 +112,12 @@ class RestGatewayTest : public ::testing::Test {
   }
 
   // Reads an SSE stream until `frames` frames arrived (or it ends).
+  // `received`, if set: the frames read so far, for a test that must act
+  // only once the client has them.
   std::vector<SseFrame> ReadEvents(const std::string& path, size_t frames,
                                    httplib::Headers headers = {},
-                                   int* status = nullptr) {
+                                   int* status = nullptr,
+                                   std::atomic<size_t>* received = nullptr) {
     std::string text;
     auto client = NewClient();
     auto res = client->Get(
@@ -125,7 +128,9 @@ class RestGatewayTest : public ::testing::Test {
         },
         [&](const char* data, size_t n) {
           text.append(data, n);
-          return ParseSse(text).size() < frames;
+          const size_t got = ParseSse(text).size();
+          if (received != nullptr) received->store(got);
+          return got < frames;
         });
     return ParseSse(text);
   }
@@ -625,14 +630,19 @@ TEST_F(RestGatewayTest, WatcherDisconnectEndsTheGrpcStream) {
 TEST_F(RestGatewayTest, StopClosesOpenStreamsAndReturns) {
   std::string id = fake().CreateJob(Job::QUEUED);  // never finishes
   std::atomic<bool> ended{false};
+  std::atomic<size_t> received{0};
   std::vector<SseFrame> frames;
   std::thread reader([&] {
-    frames = ReadEvents("/v1/jobs/" + id + "/events", 100);
+    frames = ReadEvents("/v1/jobs/" + id + "/events", 100, {}, nullptr, &received);
     ended = true;
   });
-  for (int i = 0; i < 1000 && fake().watcher_count() == 0; ++i) {
+  // Stop once the client has the QUEUED frame: a watch the fake has
+  // counted may still have that event in flight, and a cancel drops it (the
+  // stream then ends with the error frame alone; seen once in CI).
+  for (int i = 0; i < 1000 && received.load() == 0; ++i) {
     absl::SleepFor(absl::Milliseconds(10));
   }
+  EXPECT_EQ(received.load(), 1u);
   EXPECT_EQ(fake().watcher_count(), 1);
   const absl::Time start = absl::Now();
   gateway_->Stop();

@@ -160,13 +160,11 @@ double BondStage::CorrectionLoss(
     for (const VelocityCorrection& c : *list) {
       if (c.ply != bi.upper && c.ply != bi.upper + 1) continue;
       if (bi.bonded[c.node] == 0.0) continue;
-      gathered_.push_back({c.node, static_cast<int>(gathered_.size()), c.ply == bi.upper, c.dvx,
-                           c.dvy, c.dvz});
+      gathered_.push_back({c.node, c.ply == bi.upper, c.dvx, c.dvy, c.dvz});
     }
   }
-  std::sort(gathered_.begin(), gathered_.end(), [](const Gathered& l, const Gathered& r) {
-    return l.node != r.node ? l.node < r.node : l.order < r.order;
-  });
+  std::stable_sort(gathered_.begin(), gathered_.end(),
+                   [](const Gathered& l, const Gathered& r) { return l.node < r.node; });
   const PlyState& a = plies[bi.upper];
   const PlyState& b = plies[bi.upper + 1];
   double lost = 0.0;

@@ -81,7 +81,7 @@ class BondStage {
   double CorrectionLoss(const std::vector<PlyState>& plies, const BondedInterface& bi,
                         const std::vector<const std::vector<VelocityCorrection>*>& corrections);
   struct Gathered {  // one correction of a bonded pair's node
-    int node, order;
+    int node;
     bool upper;  // of the impact-side ply's node
     double dv[3];
   };

@@ -256,12 +256,23 @@ void PlyUpdater::Init(std::vector<PlyState>* plies, std::vector<BondedInterface>
     const int ny = (*plies)[k0].ny;
     // As many blocks per group as its plies would have had on their own (the
     // threads take blocks as they come free, which evens out a thread the host
-    // slows), and at least 8 rows a block: thin blocks cost more in pre-pass
-    // than they gain.
+    // slows), and at least 8 rows a block on average (the last about 4): thin
+    // blocks cost more in pre-pass than they gain.
     const int wanted = blocks_per_ply == 1 ? 1 : blocks_per_ply * group;
     const int nb = std::max(1, std::min(wanted, ny / 8));
+    // Blocks shrink towards the end, the first 3 x the last (weights 3 .. 1):
+    // the threads take them in order, so the last ones taken are short and a
+    // thread that finishes early waits less for the other (2 M nodes, 2
+    // threads: 3.7 % less wall per step than equal blocks; BENCHMARKS.md).
+    std::vector<int> edge(nb + 1, ny);
+    edge[0] = 0;
+    for (int b = 1; b < nb; ++b) {
+      // Rows before block b: the weights 3 - 2 c / (nb - 1), c < b, summed.
+      const double before = 3.0 * b - static_cast<double>(b) * (b - 1) / (nb - 1);
+      edge[b] = static_cast<int>(ny * before / (2.0 * nb) + 0.5);
+    }
     for (int b = 0; b < nb; ++b) {
-      Block blk{static_cast<int>(k0), group, ny * b / nb, ny * (b + 1) / nb};
+      Block blk{static_cast<int>(k0), group, edge[b], edge[b + 1]};
       blocks_.push_back(blk);
       if (b + 1 < nb) {
         for (size_t k = k0; k < k1; ++k) {

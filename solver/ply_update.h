@@ -1,8 +1,10 @@
 // The ply stage of a step (SPEC §2, eqs. 1-3): element forces from the current
 // positions, then a_t = F/m, v += a dt, u += v dt, row by row. Rows are
-// processed in blocks (one per thread); the y-elements that join two blocks are
-// computed first, in a serial pre-pass, so a block never reads a row another
-// block has already moved.
+// processed in blocks (a few per thread, taken in order as threads come free,
+// shorter towards the end); the y-elements that join two blocks are computed
+// first, in a pre-pass, so a block never reads a row another block has
+// already moved. Each row's arithmetic is the same for any layout of the
+// blocks, so the bits do not depend on the thread count.
 //
 // Plies joined by bonds (a bonded stack, same grid) are one group: a block
 // holds rows j0..j1 of every ply of the group, moves row j of each ply in

@@ -42,6 +42,9 @@ target_include_directories(zener_convergence PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(zener_convergence PRIVATE laminate_solver)
 add_executable(scaling_bench scaling_bench.cc)
 target_link_libraries(scaling_bench PRIVATE laminate_convert laminate_solver)
+# The host's own 2-thread ceiling by memory level (read beside scaling_bench large).
+add_executable(host_ceiling host_ceiling.cc)
+target_link_libraries(host_ceiling PRIVATE Threads::Threads)
 
 # Load test (issue 6): N clients submitting and watching at once. The ctest
 # is a short run that checks only correctness (nothing lost or duplicated,

@@ -5,7 +5,7 @@
 # scaling means nothing unless it is below 1). Instruction counts (callgrind)
 # do not depend on the load; CALLGRIND=1 reruns them too (slow: minutes).
 #   bash bench/perf_report.sh [REPEATS]        # default 5
-# Needs a Release build in build/ (solver_bench, scaling_bench,
+# Needs a Release build in build/ (solver_bench, scaling_bench, host_ceiling,
 # service_bench) and, for the peer, Debian's lammps.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -54,6 +54,8 @@ $b/scaling_bench growth $scene --time 30e-6 --repeats 3
 
 section "Large target: 0.25 mm elements on a full 250 mm target, 1 and 2 threads"
 $b/scaling_bench large $scene --element 0.25e-3 --size 0.25 --steps 100 --threads 1,2 --repeats 3
+echo "the host's own ceiling for two threads, by memory level (host_ceiling):"
+$b/host_ceiling --rounds "$repeats"
 
 section "Service overheads (service_bench)"
 if [ -x $b/service_bench ]; then $b/service_bench; else echo "no service_bench: skipped"; fi

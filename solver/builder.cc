@@ -161,7 +161,6 @@ absl::StatusOr<Model> BuildModel(const Scene& scene) {
       AssignOnLargePages(*v, n, 0.0);
     p.x0.resize(n), p.y0.resize(n), p.mass.resize(n);
     std::vector<double> row_dtm(nx);
-    p.prev_vx.assign(n, 0.0), p.prev_vy.assign(n, 0.0), p.prev_vz.assign(n, 0.0);
     for (int j = 0; j < ny; ++j) {
       for (int i = 0; i < nx; ++i) {
         const int idx = j * nx + i;

@@ -65,9 +65,8 @@ struct PlyState {
   // Current positions and half-step velocities.
   std::vector<double> x, y, z, vx, vy, vz;
   std::vector<double> x0, y0;     // reference positions
-  // Half-step velocity before the current step, kept only for the few nodes a
-  // kinematic correction may touch (see CorrectionEnergy).
-  std::vector<double> prev_vx, prev_vy, prev_vz;
+  // (The half-step velocities before the step, which CorrectionEnergy needs,
+  // are kept by the two contacts for the few nodes they may correct.)
   std::vector<double> mass;       // 1/2 on a symmetry plane, 1/4 at the corner
   // dt/m per node, 0 for clamped nodes (they never move), kept once per
   // distinct row: a grid's rows repeat (only edge rows differ), so the update

@@ -54,9 +54,14 @@ void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface&
   PlyState& up = plies[bi.upper];
   PlyState& lo = plies[bi.upper + 1];
   active_.clear();
+  prev_active_.clear();
+  kept_v_.clear();
   // Each node's velocity is kept once a step, however many candidates' 3 x 3
   // neighbourhoods hold it (they overlap: most of the cost, before).
-  if (kept_.size() != static_cast<size_t>(up.nodes())) kept_.assign(up.nodes(), 0);
+  if (kept_.size() != static_cast<size_t>(up.nodes())) {
+    kept_.assign(up.nodes(), 0);
+    kept_slot_.assign(up.nodes(), 0);
+  }
   if (++stamp_ == 0) {  // wrapped: start the stamps afresh
     std::fill(kept_.begin(), kept_.end(), 0);
     stamp_ = 1;
@@ -70,14 +75,14 @@ void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface&
     const double dx = lo.x[o] - up.x[p], dy = lo.y[o] - up.y[p], dz = lo.z[o] - up.z[p];
     if (dz > gap && dx * dx + dy * dy < reach * reach) continue;
     active_.push_back(o);
-    lo.prev_vx[o] = lo.vx[o], lo.prev_vy[o] = lo.vy[o], lo.prev_vz[o] = lo.vz[o];
+    prev_active_.insert(prev_active_.end(), {lo.vx[o], lo.vy[o], lo.vz[o]});
     // The nearest upper node and its neighbours (the walk rarely goes further).
     auto keep = [&](int q) {
       if (kept_[q] == stamp_) return;
       kept_[q] = stamp_;
-      up.prev_vx[q] = up.vx[q], up.prev_vy[q] = up.vy[q], up.prev_vz[q] = up.vz[q];
-      // A bonded P moves with its partner in the distal ply.
-      lo.prev_vx[q] = lo.vx[q], lo.prev_vy[q] = lo.vy[q], lo.prev_vz[q] = lo.vz[q];
+      kept_slot_[q] = static_cast<int32_t>(kept_v_.size() / 6);
+      // A bonded P moves with its partner in the distal ply: both kept.
+      kept_v_.insert(kept_v_.end(), {up.vx[q], up.vy[q], up.vz[q], lo.vx[q], lo.vy[q], lo.vz[q]});
     };
     const int i = p % up.nx, j = p / up.nx;
     if (Inside(up, i, j)) {
@@ -95,8 +100,13 @@ void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface&
   }
 }
 
+const double* PlyContact::KeptPair(int q, bool lower) const {
+  if (kept_.empty() || kept_[q] != stamp_) return nullptr;
+  return kept_v_.data() + 6 * static_cast<size_t>(kept_slot_[q]) + (lower ? 3 : 0);
+}
+
 PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, double dt,
-                                     const std::vector<VelocityCorrection>& sphere) {
+                                     const SphereContact& sphere) {
   const PlyState& up = plies[bi.upper];
   const PlyState& lo = plies[bi.upper + 1];
   corrections_.clear();
@@ -106,13 +116,14 @@ PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterfa
     std::fill(held_up_.begin(), held_up_.end(), 0);
     std::fill(held_lo_.begin(), held_lo_.end(), 0);
   }
-  for (const VelocityCorrection& c : sphere) {
+  for (const VelocityCorrection& c : sphere.corrections()) {
     if (c.ply == bi.upper) held_up_[c.node] = stamp_;
     if (c.ply == bi.upper + 1) held_lo_[c.node] = stamp_;
   }
   const int di[4] = {1, 0, -1, 0}, dj[4] = {0, 1, 0, -1};
   const int step[4] = {1, up.nx, -1, -up.nx};  // node index of neighbour k
-  for (int o : active_) {
+  for (size_t a = 0; a < active_.size(); ++a) {
+    const int o = active_[a];
     const Vec po = Pos(lo, o);
     // Walk to the nearest upper node (grid coordinates kept: no division
     // per step of the walk).
@@ -243,11 +254,15 @@ PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterfa
     const bool held = p_held != o_held;
     if (held) hp = p_held ? 0.0 : depth, ho = p_held ? depth : 0.0;
     if (hp != 0.0) {
-      corrections_.push_back({bi.upper, p, hp * nrm.x, hp * nrm.y, hp * nrm.z, held});
-      if (pair) corrections_.push_back({bi.upper + 1, p, hp * nrm.x, hp * nrm.y, hp * nrm.z, held});
+      corrections_.push_back(
+          {bi.upper, p, hp * nrm.x, hp * nrm.y, hp * nrm.z, held, KeptPair(p, false)});
+      if (pair)
+        corrections_.push_back(
+            {bi.upper + 1, p, hp * nrm.x, hp * nrm.y, hp * nrm.z, held, KeptPair(p, true)});
     }
     if (ho != 0.0)
-      corrections_.push_back({bi.upper + 1, o, -ho * nrm.x, -ho * nrm.y, -ho * nrm.z, held});
+      corrections_.push_back({bi.upper + 1, o, -ho * nrm.x, -ho * nrm.y, -ho * nrm.z, held,
+                              prev_active_.data() + 3 * a});
   }
   // Apply, as velocity corrections dv = du/dt.
   double lost = 0.0;
@@ -261,8 +276,14 @@ PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterfa
     double ux = c.ux, uy = c.uy, uz = c.uz;
     if (pl.sym_x && n % pl.nx == 0) ux = 0.0;
     if (pl.sym_y && n < pl.nx) uy = 0.0;
-    lost -= CorrectionEnergy(pl.mass[n], pl.vx[n], pl.vy[n], pl.vz[n], pl.prev_vx[n],
-                             pl.prev_vy[n], pl.prev_vz[n], ux * inv_dt, uy * inv_dt, uz * inv_dt);
+    // The velocity before the step: kept here or by the sphere's window; a
+    // node neither kept (the walk went more than one node from last step's
+    // nearest: rare) is booked as if it had not changed in the step.
+    const double* prev = c.prev != nullptr ? c.prev : sphere.PrevVelocity(c.ply, n);
+    const double now[3] = {pl.vx[n], pl.vy[n], pl.vz[n]};
+    if (prev == nullptr) prev = now;
+    lost -= CorrectionEnergy(pl.mass[n], pl.vx[n], pl.vy[n], pl.vz[n], prev[0], prev[1], prev[2],
+                             ux * inv_dt, uy * inv_dt, uz * inv_dt);
     pl.x[n] += ux, pl.y[n] += uy, pl.z[n] += uz;
     pl.vx[n] += ux * inv_dt, pl.vy[n] += uy * inv_dt, pl.vz[n] += uz * inv_dt;
     applied_.push_back({c.ply, n, ux * inv_dt, uy * inv_dt, uz * inv_dt});

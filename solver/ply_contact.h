@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "solver/model.h"
+#include "solver/sphere_contact.h"
 
 namespace laminate::solver::internal {
 
@@ -43,10 +44,10 @@ class PlyContact {
     // (modelled part): the sphere's reaction is its opposite.
     double sphere_momentum_n_s = 0;
   };
-  // `sphere`: this step's sphere push-outs (a node the rigid sphere holds
-  // takes no share of an inter-ply push).
+  // `sphere`: this step's push-outs (a node the rigid sphere holds takes no
+  // share of an inter-ply push) and the velocities it kept before the step.
   Result Apply(std::vector<PlyState>& plies, BondedInterface& bi, double dt_s,
-               const std::vector<VelocityCorrection>& sphere);
+               const SphereContact& sphere);
   // The corrections the last Apply() made.
   const std::vector<VelocityCorrection>& applied() const { return applied_; }
 
@@ -56,12 +57,21 @@ class PlyContact {
     int node;
     double ux, uy, uz;
     bool against_sphere;  // the other node of the push is held by the sphere
+    const double* prev;   // the node's velocity before the step, if kept
   };
+  // The velocity before the step of upper node q (lower = false) or of its
+  // distal partner q (lower = true), if BeforeStep() kept it, else nullptr.
+  const double* KeptPair(int q, bool lower) const;
   std::vector<Correction> corrections_;
   std::vector<VelocityCorrection> applied_;
   std::vector<int32_t> active_;  // debonded nodes that may touch this step
-  // Per grid node: the BeforeStep (stamp_) that last kept its velocities.
+  // Per grid node: the BeforeStep (stamp_) that last kept its velocities,
+  // and where: kept_slot_[q] pairs of 6 doubles in kept_v_ (upper node q,
+  // then distal node q). prev_active_: 3 per active_ node. Kept for these
+  // few nodes only, not per grid node, for CorrectionEnergy.
   std::vector<uint32_t> kept_;
+  std::vector<int32_t> kept_slot_;
+  std::vector<double> kept_v_, prev_active_;
   // Per grid node of the upper / distal ply: the step (stamp_) in which the
   // sphere last pushed it out.
   std::vector<uint32_t> held_up_, held_lo_;

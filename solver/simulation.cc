@@ -293,7 +293,7 @@ RunResult SimulationImpl::Run(Observer* observer) {
     for (size_t k = 0; k < m_.interfaces.size(); ++k) {
       auto& bi = m_.interfaces[k];
       if (bi.debonded_nodes.empty()) continue;
-      const auto pc = contacts_[k].Apply(m_.plies, bi, dt, contact_.corrections());
+      const auto pc = contacts_[k].Apply(m_.plies, bi, dt, contact_);
       losses_.ply_contact_j += pc.lost_j;
       if (pc.sphere_momentum_n_s != 0.0) {
         // Pushes against a node the sphere holds: the sphere's reaction.

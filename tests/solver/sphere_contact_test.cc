@@ -54,5 +54,46 @@ TEST(SphereContactTest, WindowGrowsToANodeDrawnInFromOutsideIt) {
   EXPECT_NEAR(std::hypot(p.x[far], p.y[far], p.z[far]), proj.radius_m, 1e-12);
 }
 
+// The push-out's energy booking (CorrectionEnergy) needs each corrected
+// node's velocity from before the step; the contact keeps it for its window
+// nodes only (no per-node arrays), and must hand back exactly those values
+// after the update has moved on.
+TEST(SphereContactTest, KeepsTheWindowNodesVelocitiesFromBeforeTheStep) {
+  Scene scene = testing::ElasticSheet(0.040, 1e-3);
+  auto model = internal::BuildModel(scene);
+  ASSERT_TRUE(model.ok()) << model.status();
+  internal::PlyState& p = model->plies[0];
+  internal::ProjectileState proj;
+  proj.radius_m = 4.75e-3;
+  proj.z_m = -1.0;  // far away: nothing to push
+  internal::SphereContact contact;
+  contact.Init(model->plies, {0}, proj.radius_m);
+  auto velocity = [](int n, int k, double t) { return 1e-3 * n + k + 10.0 * t; };
+  for (int n = 0; n < p.nodes(); ++n)
+    p.vx[n] = velocity(n, 0, 0), p.vy[n] = velocity(n, 1, 0), p.vz[n] = velocity(n, 2, 0);
+  contact.BeforeStep(model->plies, proj, 1e-8, false);
+  // The update changes every velocity after BeforeStep().
+  for (int n = 0; n < p.nodes(); ++n)
+    p.vx[n] = velocity(n, 0, 1), p.vy[n] = velocity(n, 1, 1), p.vz[n] = velocity(n, 2, 1);
+  ASSERT_EQ(contact.windows().size(), 1u);
+  const internal::SearchWindow& w = contact.windows()[0];
+  int inside = 0;
+  for (int j = 0; j < p.ny; ++j) {
+    for (int i = 0; i < p.nx; ++i) {
+      const int n = j * p.nx + i;
+      const double* v = contact.PrevVelocity(0, n);
+      const bool in_window = i >= w.i0 && i <= w.i1 && j >= w.j0 && j <= w.j1;
+      ASSERT_EQ(v != nullptr, in_window) << "node " << i << ", " << j;
+      if (!in_window) continue;
+      ++inside;
+      EXPECT_EQ(v[0], velocity(n, 0, 0));
+      EXPECT_EQ(v[1], velocity(n, 1, 0));
+      EXPECT_EQ(v[2], velocity(n, 2, 0));
+    }
+  }
+  EXPECT_GT(inside, 1);
+  EXPECT_EQ(contact.PrevVelocity(1, w.j0 * p.nx + w.i0), nullptr);  // no such ply kept
+}
+
 }  // namespace
 }  // namespace laminate::solver

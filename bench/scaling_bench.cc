@@ -16,7 +16,9 @@
 //       progress frames, without the one-off setup and ledger passes),
 //       speed-up, and a hash of the series and summary (equal for any thread
 //       count); then two 1-thread runs side by side, whose speed-up is the
-//       host's ceiling for two threads at that minute
+//       host's ceiling for two threads at that minute; then one thread with
+//       the other core busy adding in registers, against which the 2-thread
+//       speed-up leaves out a clock the host gives a lone busy core
 //   scaling_bench growth SCENE.json [--time S]
 //       time per run to a fixed simulated time against node count at 1 mm
 //       (target 1/2, 1, 2 x the scene's in each direction) and against
@@ -37,6 +39,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -129,6 +132,30 @@ Run RunScene(const Scene& scene, int threads = 1, bool flush = true) {
   r.cpu_s = CpuSeconds() - cpu0;
   r.wall_s = r.result.summary.wall_time_s;
   r.steady_step_s = clock.PerStep();
+  return r;
+}
+
+// A 1-thread run while the other core adds in registers (no memory
+// traffic): the host then clocks the run's core as when both cores work,
+// which it may not do for a lone busy core. Two threads against this run is
+// the parallel efficiency without that difference of clocks.
+Run RunBesideBusyCore(const Scene& scene) {
+  std::atomic<bool> stop{false};
+  std::thread busy([&] {
+    typedef double v4 __attribute__((vector_size(32)));
+    v4 x[8] = {};
+    const v4 c = {1e-9, 1e-9, 1e-9, 1e-9};
+    while (!stop.load(std::memory_order_relaxed)) {
+      for (int i = 0; i < 100000; ++i) {
+        for (v4& v : x) v += c;
+        asm volatile("" : "+x"(x[0]), "+x"(x[1]), "+x"(x[2]), "+x"(x[3]), "+x"(x[4]), "+x"(x[5]),
+                     "+x"(x[6]), "+x"(x[7]));
+      }
+    }
+  });
+  Run r = RunScene(scene, 1);
+  stop.store(true);
+  busy.join();
   return r;
 }
 
@@ -303,8 +330,9 @@ void Large(const Args& a) {
   // over the pair's time) is what the host gives two threads that share
   // nothing at that minute: the ceiling for the 2-thread row beside it.
   const size_t nt = a.threads.size();
-  std::vector<std::vector<double>> w(nt + 1), c(nt + 1), st(nt + 1);
-  std::vector<uint64_t> h(nt + 1, 0);
+  // Rows nt (the side-by-side pair) and nt + 1 (one thread, the other core busy).
+  std::vector<std::vector<double>> w(nt + 2), c(nt + 2), st(nt + 2);
+  std::vector<uint64_t> h(nt + 2, 0);
   long nodes = 0;
   double rss_one = 0;
   for (int k = 0; k < a.repeats; ++k) {
@@ -326,6 +354,11 @@ void Large(const Args& a) {
     c[nt].push_back(0.5 * (pair[0].wall_s + pair[1].wall_s) / steps);  // mean of the two
     st[nt].push_back(std::max(pair[0].steady_step_s, pair[1].steady_step_s));
     h[nt] = ResultHash(pair[0].result) == ResultHash(pair[1].result) ? ResultHash(pair[0].result) : 0;
+    const Run b = RunBesideBusyCore(s);
+    w[nt + 1].push_back(b.wall_s / steps);
+    c[nt + 1].push_back(b.cpu_s / steps);
+    st[nt + 1].push_back(b.steady_step_s);
+    h[nt + 1] = ResultHash(b.result);
   }
   const double base = Median(w[0]), base_st = Median(st[0]);
   for (size_t t = 0; t < nt; ++t) {
@@ -341,6 +374,16 @@ void Large(const Args& a) {
               "%016llx |\n",
               nodes, mp * 1e3, mps * 1e3, mps * 1e9 / nodes, 2 * base / mp, 2 * base_st / mps,
               Median(c[nt]) * 1e3, static_cast<unsigned long long>(h[nt]));
+  // One thread beside a busy core, and the 2-thread row against it.
+  const double mb = Median(w[nt + 1]), mbs = Median(st[nt + 1]);
+  for (size_t t = 0; t < nt; ++t) {
+    if (a.threads[t] != 2) continue;
+    std::printf("| 1, the other core busy (adds in registers) | %ld | %.3f | %.3f | %.2f | %.2f "
+                "(2 threads against it) | %.2f (2 threads against it) | %.3f | %016llx |\n",
+                nodes, mb * 1e3, mbs * 1e3, mbs * 1e9 / nodes, mb / Median(w[t]),
+                mbs / Median(st[t]), Median(c[nt + 1]) * 1e3,
+                static_cast<unsigned long long>(h[nt + 1]));
+  }
   const double rss_run = PeakRssMiB();
   std::printf("peak RSS: %.1f MiB before, %.1f MiB built, %.1f MiB after one run at a time, "
               "%.1f MiB with the side-by-side pair; (built - before) / nodes = %.0f bytes per "

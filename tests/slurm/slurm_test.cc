@@ -424,7 +424,11 @@ TEST_F(SlurmTest, PreemptedSlurmJobIsRetriedAndSucceeds) {
   }
   Server* s = StartServer("preempt", 0, true, {"--max-attempts", "3", "--slurm-partition", "debug"});
   ASSERT_NE(s, nullptr);
-  Job job = WaitRunning(s, Submit(s, LongScene(0.02, kLong)).id());
+  // Long enough to outlast slurmctld's scheduling of the urgent job (0.8 s
+  // from its sbatch to its start in a CI run where the 0.02 s scene the
+  // other tests use ran 0.9 s and completed first): ~5 s here, more on a
+  // loaded core, and as much again for the retry.
+  Job job = WaitRunning(s, Submit(s, LongScene(0.1, kLong)).id());
   const std::string first = job.executor_job_id();
   Sh(absl::StrCat("cd /tmp && sbatch -Q -p urgent -c ", n, " -J ", name_,
                   "-urgent -o /dev/null --wrap 'sleep 2'"));

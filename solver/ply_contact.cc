@@ -54,35 +54,50 @@ void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface&
   PlyState& up = plies[bi.upper];
   PlyState& lo = plies[bi.upper + 1];
   active_.clear();
-  prev_active_.clear();
-  kept_v_.clear();
+  // prev_active_: 3 per active node, at most every debonded node; kept_v_
+  // grown before each candidate by the 9 nodes it may keep: the keep itself
+  // writes through a pointer, as the per-node arrays it replaces were.
+  if (prev_active_.size() < 3 * bi.debonded_nodes.size())
+    prev_active_.resize(3 * bi.debonded_nodes.size());
   // Each node's velocity is kept once a step, however many candidates' 3 x 3
-  // neighbourhoods hold it (they overlap: most of the cost, before).
-  if (kept_.size() != static_cast<size_t>(up.nodes())) {
-    kept_.assign(up.nodes(), 0);
-    kept_slot_.assign(up.nodes(), 0);
-  }
-  if (++stamp_ == 0) {  // wrapped: start the stamps afresh
+  // neighbourhoods hold it (they overlap: most of the cost, before). A node
+  // kept this step holds kept_base_ + its slot in kept_; older tickets are
+  // smaller. Started afresh before the tickets could wrap.
+  if (kept_.size() != static_cast<size_t>(up.nodes())) kept_.assign(up.nodes(), 0);
+  kept_base_ += kept_count_;
+  const uint64_t most = 9 * static_cast<uint64_t>(bi.debonded_nodes.size());
+  if (kept_base_ == 0 || kept_base_ + most >= UINT32_MAX) {
     std::fill(kept_.begin(), kept_.end(), 0);
-    stamp_ = 1;
+    kept_base_ = 1;
   }
+  if (++stamp_ == 0) stamp_ = 1;  // wrapped (the sphere-held stamps restart in Apply)
   // A node more than `gap` behind the upper ply cannot cross it in one step
   // unless the two approach faster than gap/dt (0.25 mm in 56 ns: 4.5 km/s).
   const double gap = 0.25 * up.element_length_m;
   const double reach = 2.0 * up.element_length_m;
+  // Locals, not members, in the loop: the stores through `v` below could
+  // otherwise be taken to alias them, and they would be reloaded each keep.
+  uint32_t* const kept = kept_.data();
+  const uint32_t base = kept_base_;
+  uint32_t used = 0;
   for (int o : bi.debonded_nodes) {
     const int p = bi.nearest[o];
     const double dx = lo.x[o] - up.x[p], dy = lo.y[o] - up.y[p], dz = lo.z[o] - up.z[p];
     if (dz > gap && dx * dx + dy * dy < reach * reach) continue;
+    double* pa = prev_active_.data() + 3 * active_.size();
+    pa[0] = lo.vx[o], pa[1] = lo.vy[o], pa[2] = lo.vz[o];
     active_.push_back(o);
-    prev_active_.insert(prev_active_.end(), {lo.vx[o], lo.vy[o], lo.vz[o]});
+    const size_t room = 6 * (static_cast<size_t>(used) + 9);
+    if (kept_v_.size() < room) kept_v_.resize(std::max(2 * kept_v_.size(), room));
+    double* const kv = kept_v_.data();
     // The nearest upper node and its neighbours (the walk rarely goes further).
     auto keep = [&](int q) {
-      if (kept_[q] == stamp_) return;
-      kept_[q] = stamp_;
-      kept_slot_[q] = static_cast<int32_t>(kept_v_.size() / 6);
+      if (kept[q] >= base) return;
+      kept[q] = base + used;
       // A bonded P moves with its partner in the distal ply: both kept.
-      kept_v_.insert(kept_v_.end(), {up.vx[q], up.vy[q], up.vz[q], lo.vx[q], lo.vy[q], lo.vz[q]});
+      double* v = kv + 6 * static_cast<size_t>(used++);
+      v[0] = up.vx[q], v[1] = up.vy[q], v[2] = up.vz[q];
+      v[3] = lo.vx[q], v[4] = lo.vy[q], v[5] = lo.vz[q];
     };
     const int i = p % up.nx, j = p / up.nx;
     if (Inside(up, i, j)) {
@@ -98,11 +113,12 @@ void PlyContact::BeforeStep(std::vector<PlyState>& plies, const BondedInterface&
       }
     }
   }
+  kept_count_ = used;
 }
 
 const double* PlyContact::KeptPair(int q, bool lower) const {
-  if (kept_.empty() || kept_[q] != stamp_) return nullptr;
-  return kept_v_.data() + 6 * static_cast<size_t>(kept_slot_[q]) + (lower ? 3 : 0);
+  if (kept_.empty() || kept_[q] < kept_base_) return nullptr;
+  return kept_v_.data() + 6 * static_cast<size_t>(kept_[q] - kept_base_) + (lower ? 3 : 0);
 }
 
 PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterface& bi, double dt,
@@ -279,9 +295,12 @@ PlyContact::Result PlyContact::Apply(std::vector<PlyState>& plies, BondedInterfa
     // The velocity before the step: kept here or by the sphere's window; a
     // node neither kept (the walk went more than one node from last step's
     // nearest: rare) is booked as if it had not changed in the step.
-    const double* prev = c.prev != nullptr ? c.prev : sphere.PrevVelocity(c.ply, n);
-    const double now[3] = {pl.vx[n], pl.vy[n], pl.vz[n]};
-    if (prev == nullptr) prev = now;
+    double kept[3];
+    const double* prev = c.prev;
+    if (prev == nullptr) {
+      if (!sphere.PrevVelocity(c.ply, n, kept)) kept[0] = pl.vx[n], kept[1] = pl.vy[n], kept[2] = pl.vz[n];
+      prev = kept;
+    }
     lost -= CorrectionEnergy(pl.mass[n], pl.vx[n], pl.vy[n], pl.vz[n], prev[0], prev[1], prev[2],
                              ux * inv_dt, uy * inv_dt, uz * inv_dt);
     pl.x[n] += ux, pl.y[n] += uy, pl.z[n] += uz;

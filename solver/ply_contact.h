@@ -65,12 +65,13 @@ class PlyContact {
   std::vector<Correction> corrections_;
   std::vector<VelocityCorrection> applied_;
   std::vector<int32_t> active_;  // debonded nodes that may touch this step
-  // Per grid node: the BeforeStep (stamp_) that last kept its velocities,
-  // and where: kept_slot_[q] pairs of 6 doubles in kept_v_ (upper node q,
-  // then distal node q). prev_active_: 3 per active_ node. Kept for these
-  // few nodes only, not per grid node, for CorrectionEnergy.
+  // The velocities before the step of the nodes BeforeStep() kept, for
+  // CorrectionEnergy (kept for these few nodes only, not per grid node):
+  // per upper grid node q, kept_base_ + its slot if kept this step (a
+  // smaller number: not kept); slot k is kept_v_[6k..6k+5], upper node q
+  // then distal node q. prev_active_: 3 per active_ node.
   std::vector<uint32_t> kept_;
-  std::vector<int32_t> kept_slot_;
+  uint32_t kept_base_ = 1, kept_count_ = 0;
   std::vector<double> kept_v_, prev_active_;
   // Per grid node of the upper / distal ply: the step (stamp_) in which the
   // sphere last pushed it out.

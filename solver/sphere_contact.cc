@@ -91,8 +91,8 @@ double SphereContact::Sweep(const PlyState& p, Window& w, const ProjectileState&
 void SphereContact::BeforeStep(std::vector<PlyState>& plies, const ProjectileState& proj,
                                double dt, bool sweep) {
   search_.clear();
-  prev_v_.clear();
   prev_nx_.clear();
+  size_t kept = 0;  // window nodes kept so far
   bool sweep_now = sweep && --steps_to_sweep_ <= 0;
   double v2max = 0.0, spare = 0.0;  // spare: the shortest element of the swept plies
   for (Window& w : windows_) {
@@ -106,12 +106,15 @@ void SphereContact::BeforeStep(std::vector<PlyState>& plies, const ProjectileSta
     const int j0 = std::max(0, w.j_centre - w.half), j1 = std::min(p.ny - 1, w.j_centre + w.half);
     search_.push_back({w.ply, i0, i1, j0, j1});
     prev_nx_.push_back(p.nx);
-    for (int j = j0; j <= j1; ++j) {
-      for (int n = j * p.nx + i0; n <= j * p.nx + i1; ++n) {
-        prev_v_.push_back(p.vx[n]);
-        prev_v_.push_back(p.vy[n]);
-        prev_v_.push_back(p.vz[n]);
-      }
+    const size_t width = static_cast<size_t>(std::max(0, i1 - i0 + 1));
+    const size_t end = kept + width * static_cast<size_t>(std::max(0, j1 - j0 + 1));
+    for (std::vector<double>* v : {&prev_vx_, &prev_vy_, &prev_vz_})
+      if (v->size() < end) v->resize(end);
+    for (int j = j0; j <= j1; ++j, kept += width) {
+      const size_t n = static_cast<size_t>(j) * p.nx + i0;
+      std::copy_n(p.vx.data() + n, width, prev_vx_.data() + kept);
+      std::copy_n(p.vy.data() + n, width, prev_vy_.data() + kept);
+      std::copy_n(p.vz.data() + n, width, prev_vz_.data() + kept);
     }
   }
   if (sweep_now) {
@@ -122,17 +125,20 @@ void SphereContact::BeforeStep(std::vector<PlyState>& plies, const ProjectileSta
   }
 }
 
-const double* SphereContact::PrevVelocity(int ply, int node) const {
+bool SphereContact::PrevVelocity(int ply, int node, double v[3]) const {
   size_t base = 0;
   for (size_t k = 0; k < search_.size(); ++k) {
     const SearchWindow& w = search_[k];
     const int width = std::max(0, w.i1 - w.i0 + 1), rows = std::max(0, w.j1 - w.j0 + 1);
     const int nx = prev_nx_[k], i = node % nx, j = node / nx;
-    if (w.ply == ply && i >= w.i0 && i <= w.i1 && j >= w.j0 && j <= w.j1)
-      return prev_v_.data() + base + 3 * (static_cast<size_t>(j - w.j0) * width + (i - w.i0));
-    base += 3 * static_cast<size_t>(width) * rows;
+    if (w.ply == ply && i >= w.i0 && i <= w.i1 && j >= w.j0 && j <= w.j1) {
+      const size_t at = base + static_cast<size_t>(j - w.j0) * width + (i - w.i0);
+      v[0] = prev_vx_[at], v[1] = prev_vy_[at], v[2] = prev_vz_[at];
+      return true;
+    }
+    base += static_cast<size_t>(width) * rows;
   }
-  return nullptr;
+  return false;
 }
 
 ContactStepResult SphereContact::Apply(std::vector<PlyState>& plies, ProjectileState& proj,
@@ -142,14 +148,14 @@ ContactStepResult SphereContact::Apply(std::vector<PlyState>& plies, ProjectileS
   const double inv_dt = 1.0 / dt;
   long double momentum_x = 0.0L;  // z momentum given to nodes
   corrections_.clear();
-  // The windows as BeforeStep() grew and kept them; `prev` walks prev_v_
-  // along with them.
-  const double* prev = prev_v_.data();
+  // The windows as BeforeStep() grew and kept them; `k` walks the kept
+  // velocities along with them.
+  size_t k = 0;
   for (const SearchWindow& w : search_) {
     PlyState& p = plies[w.ply];
     for (int j = w.j0; j <= w.j1; ++j) {
       const double* dtm = p.DtOverMRow(j);
-      for (int i = w.i0; i <= w.i1; ++i, prev += 3) {
+      for (int i = w.i0; i <= w.i1; ++i, ++k) {
         const int n = j * p.nx + i;
         const double dx = p.x[n], dy = p.y[n], dz = p.z[n] - proj.z_m;
         const double d2 = dx * dx + dy * dy + dz * dz;
@@ -166,8 +172,8 @@ ContactStepResult SphereContact::Apply(std::vector<PlyState>& plies, ProjectileS
         if (p.sym_x && i == 0) ux = 0.0;
         if (p.sym_y && j == 0) uy = 0.0;
         const double m = p.mass[n];
-        out.lost_j -= CorrectionEnergy(m, p.vx[n], p.vy[n], p.vz[n], prev[0], prev[1], prev[2],
-                                       ux * inv_dt, uy * inv_dt, uz * inv_dt);
+        out.lost_j -= CorrectionEnergy(m, p.vx[n], p.vy[n], p.vz[n], prev_vx_[k], prev_vy_[k],
+                                       prev_vz_[k], ux * inv_dt, uy * inv_dt, uz * inv_dt);
         p.x[n] += ux, p.y[n] += uy, p.z[n] += uz;
         p.vx[n] += ux * inv_dt, p.vy[n] += uy * inv_dt, p.vz[n] += uz * inv_dt;
         // Summed in extended precision and rounded once: the terms of a

@@ -68,9 +68,9 @@ class SphereContact {
   const std::vector<SearchWindow>& windows() const { return search_; }
   // The corrections of the last Apply().
   const std::vector<VelocityCorrection>& corrections() const { return corrections_; }
-  // Node `node` of ply `ply`'s half-step velocity before the current step, if
-  // the last BeforeStep() kept it (a window node), else nullptr.
-  const double* PrevVelocity(int ply, int node) const;
+  // Node `node` of ply `ply`'s half-step velocity before the current step
+  // into v[0..2], if the last BeforeStep() kept it (a window node).
+  bool PrevVelocity(int ply, int node, double v[3]) const;
 
  private:
   struct Window {
@@ -85,10 +85,11 @@ class SphereContact {
 
   std::vector<Window> windows_;
   std::vector<SearchWindow> search_;
-  // The half-step velocities of search_'s nodes before the step (3 per node,
-  // window after window, row by row), for the ledger's booking of a push-out
+  // The half-step velocities of search_'s nodes before the step (window
+  // after window, row by row), for the ledger's booking of a push-out
   // (CorrectionEnergy): kept for these few nodes only, not per grid node.
-  std::vector<double> prev_v_;
+  // Their sizes only grow (no refill each step).
+  std::vector<double> prev_vx_, prev_vy_, prev_vz_;
   std::vector<int> prev_nx_;  // per search_ window: its ply's nodes per row
   std::vector<VelocityCorrection> corrections_;
   int steps_to_sweep_ = 0;

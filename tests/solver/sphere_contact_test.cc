@@ -81,9 +81,9 @@ TEST(SphereContactTest, KeepsTheWindowNodesVelocitiesFromBeforeTheStep) {
   for (int j = 0; j < p.ny; ++j) {
     for (int i = 0; i < p.nx; ++i) {
       const int n = j * p.nx + i;
-      const double* v = contact.PrevVelocity(0, n);
+      double v[3];
       const bool in_window = i >= w.i0 && i <= w.i1 && j >= w.j0 && j <= w.j1;
-      ASSERT_EQ(v != nullptr, in_window) << "node " << i << ", " << j;
+      ASSERT_EQ(contact.PrevVelocity(0, n, v), in_window) << "node " << i << ", " << j;
       if (!in_window) continue;
       ++inside;
       EXPECT_EQ(v[0], velocity(n, 0, 0));
@@ -92,7 +92,8 @@ TEST(SphereContactTest, KeepsTheWindowNodesVelocitiesFromBeforeTheStep) {
     }
   }
   EXPECT_GT(inside, 1);
-  EXPECT_EQ(contact.PrevVelocity(1, w.j0 * p.nx + w.i0), nullptr);  // no such ply kept
+  double v[3];
+  EXPECT_FALSE(contact.PrevVelocity(1, w.j0 * p.nx + w.i0, v));  // no such ply kept
 }
 
 }  // namespace

@@ -16,9 +16,9 @@
 //       progress frames, without the one-off setup and ledger passes),
 //       speed-up, and a hash of the series and summary (equal for any thread
 //       count); then two 1-thread runs side by side, whose speed-up is the
-//       host's ceiling for two threads at that minute; then one thread with
-//       the other core busy adding in registers, against which the 2-thread
-//       speed-up leaves out a clock the host gives a lone busy core
+//       host's ceiling for two threads at that minute; then one thread held
+//       on each CPU (a shared host's vCPUs need not be equally fast), and the
+//       2-thread run against the two CPUs' summed rates
 //   scaling_bench growth SCENE.json [--time S]
 //       time per run to a fixed simulated time against node count at 1 mm
 //       (target 1/2, 1, 2 x the scene's in each direction) and against
@@ -35,11 +35,12 @@
 //
 // Wall times are medians of interleaved repeats; on a shared machine read
 // them beside the load average (printed).
+#include <pthread.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <time.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -135,27 +136,29 @@ Run RunScene(const Scene& scene, int threads = 1, bool flush = true) {
   return r;
 }
 
-// A 1-thread run while the other core adds in registers (no memory
-// traffic): the host then clocks the run's core as when both cores work,
-// which it may not do for a lone busy core. Two threads against this run is
-// the parallel efficiency without that difference of clocks.
-Run RunBesideBusyCore(const Scene& scene) {
-  std::atomic<bool> stop{false};
-  std::thread busy([&] {
-    typedef double v4 __attribute__((vector_size(32)));
-    v4 x[8] = {};
-    const v4 c = {1e-9, 1e-9, 1e-9, 1e-9};
-    while (!stop.load(std::memory_order_relaxed)) {
-      for (int i = 0; i < 100000; ++i) {
-        for (v4& v : x) v += c;
-        asm volatile("" : "+x"(x[0]), "+x"(x[1]), "+x"(x[2]), "+x"(x[3]), "+x"(x[4]), "+x"(x[5]),
-                     "+x"(x[6]), "+x"(x[7]));
-      }
-    }
-  });
+// The CPUs this process may run on (at most 8).
+std::vector<int> AllowedCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> cpus;
+  if (sched_getaffinity(0, sizeof(set), &set) != 0) return cpus;
+  for (int c = 0; c < CPU_SETSIZE && cpus.size() < 8; ++c)
+    if (CPU_ISSET(c, &set)) cpus.push_back(c);
+  return cpus;
+}
+
+// A 1-thread run with the calling thread (the whole run, at one thread)
+// held on CPU `cpu`. The vCPUs of a shared host need not be equally fast
+// (measured: one 43 % slower than the other for minutes), so a 1-thread run
+// alone says more about where it landed than about the solver.
+Run RunOnCpu(const Scene& scene, int cpu) {
+  cpu_set_t old, one;
+  pthread_getaffinity_np(pthread_self(), sizeof(old), &old);
+  CPU_ZERO(&one);
+  CPU_SET(cpu, &one);
+  pthread_setaffinity_np(pthread_self(), sizeof(one), &one);
   Run r = RunScene(scene, 1);
-  stop.store(true);
-  busy.join();
+  pthread_setaffinity_np(pthread_self(), sizeof(old), &old);
   return r;
 }
 
@@ -330,9 +333,11 @@ void Large(const Args& a) {
   // over the pair's time) is what the host gives two threads that share
   // nothing at that minute: the ceiling for the 2-thread row beside it.
   const size_t nt = a.threads.size();
-  // Rows nt (the side-by-side pair) and nt + 1 (one thread, the other core busy).
-  std::vector<std::vector<double>> w(nt + 2), c(nt + 2), st(nt + 2);
-  std::vector<uint64_t> h(nt + 2, 0);
+  // Rows nt (the side-by-side pair) and nt + 1 + k (one thread on CPU k).
+  const std::vector<int> cpus = AllowedCpus();
+  const size_t rows = nt + 1 + cpus.size();
+  std::vector<std::vector<double>> w(rows), c(rows), st(rows);
+  std::vector<uint64_t> h(rows, 0);
   long nodes = 0;
   double rss_one = 0;
   for (int k = 0; k < a.repeats; ++k) {
@@ -354,11 +359,13 @@ void Large(const Args& a) {
     c[nt].push_back(0.5 * (pair[0].wall_s + pair[1].wall_s) / steps);  // mean of the two
     st[nt].push_back(std::max(pair[0].steady_step_s, pair[1].steady_step_s));
     h[nt] = ResultHash(pair[0].result) == ResultHash(pair[1].result) ? ResultHash(pair[0].result) : 0;
-    const Run b = RunBesideBusyCore(s);
-    w[nt + 1].push_back(b.wall_s / steps);
-    c[nt + 1].push_back(b.cpu_s / steps);
-    st[nt + 1].push_back(b.steady_step_s);
-    h[nt + 1] = ResultHash(b.result);
+    for (size_t k = 0; k < cpus.size(); ++k) {
+      const Run b = RunOnCpu(s, cpus[k]);
+      w[nt + 1 + k].push_back(b.wall_s / steps);
+      c[nt + 1 + k].push_back(b.cpu_s / steps);
+      st[nt + 1 + k].push_back(b.steady_step_s);
+      h[nt + 1 + k] = ResultHash(b.result);
+    }
   }
   const double base = Median(w[0]), base_st = Median(st[0]);
   for (size_t t = 0; t < nt; ++t) {
@@ -374,15 +381,29 @@ void Large(const Args& a) {
               "%016llx |\n",
               nodes, mp * 1e3, mps * 1e3, mps * 1e9 / nodes, 2 * base / mp, 2 * base_st / mps,
               Median(c[nt]) * 1e3, static_cast<unsigned long long>(h[nt]));
-  // One thread beside a busy core, and the 2-thread row against it.
-  const double mb = Median(w[nt + 1]), mbs = Median(st[nt + 1]);
-  for (size_t t = 0; t < nt; ++t) {
+  // One thread on each CPU. With the CPUs at different speeds, two threads
+  // (the blocks taken as threads come free) can at best do the two CPUs'
+  // work rates summed: 1 / (1/T_a + 1/T_b). The 2-thread row against that is
+  // the solver's parallel efficiency; against the faster CPU alone it is the
+  // most a speed-up can be on this host at that minute.
+  double rate = 0, rate_s = 0, fastest = 0, fastest_s = 0;
+  for (size_t k = 0; k < cpus.size(); ++k) {
+    const double m = Median(w[nt + 1 + k]), ms = Median(st[nt + 1 + k]);
+    std::printf("| 1, on CPU %d | %ld | %.3f | %.3f | %.2f | | | %.3f | %016llx |\n", cpus[k], nodes,
+                m * 1e3, ms * 1e3, ms * 1e9 / nodes, Median(c[nt + 1 + k]) * 1e3,
+                static_cast<unsigned long long>(h[nt + 1 + k]));
+    if (k < 2) {
+      rate += 1 / m, rate_s += 1 / ms;
+      fastest = std::max(fastest, 1 / m), fastest_s = std::max(fastest_s, 1 / ms);
+    }
+  }
+  for (size_t t = 0; t < nt && cpus.size() >= 2; ++t) {
     if (a.threads[t] != 2) continue;
-    std::printf("| 1, the other core busy (adds in registers) | %ld | %.3f | %.3f | %.2f | %.2f "
-                "(2 threads against it) | %.2f (2 threads against it) | %.3f | %016llx |\n",
-                nodes, mb * 1e3, mbs * 1e3, mbs * 1e9 / nodes, mb / Median(w[t]),
-                mbs / Median(st[t]), Median(c[nt + 1]) * 1e3,
-                static_cast<unsigned long long>(h[nt + 1]));
+    const double m = Median(w[t]), ms = Median(st[t]);
+    std::printf("2 threads: %.1f %% (whole run) / %.1f %% (steps alone) of the two CPUs' summed "
+                "rates; the most a 2-thread speed-up against the faster CPU could be at these "
+                "minutes: %.2f / %.2f\n",
+                100 / (m * rate), 100 / (ms * rate_s), rate / fastest, rate_s / fastest_s);
   }
   const double rss_run = PeakRssMiB();
   std::printf("peak RSS: %.1f MiB before, %.1f MiB built, %.1f MiB after one run at a time, "

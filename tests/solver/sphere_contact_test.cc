@@ -13,17 +13,25 @@
 namespace laminate::solver {
 namespace {
 
-TEST(SphereContactTest, WindowGrowsToANodeDrawnInFromOutsideIt) {
-  Scene scene = testing::ElasticSheet(0.040, 1e-3);
-  auto model = internal::BuildModel(scene);
-  ASSERT_TRUE(model.ok()) << model.status();
-  internal::PlyState& p = model->plies[0];
+// A 40 mm elastic sheet (1 mm elements) and the contact of a 9.5 mm sphere.
+class SphereContactTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto built = internal::BuildModel(testing::ElasticSheet(0.040, 1e-3));
+    ASSERT_TRUE(built.ok()) << built.status();
+    model = std::move(*built);
+    proj.radius_m = 4.75e-3;
+    proj.mass_kg = 3.5e-3;
+    contact.Init(model.plies, {0}, proj.radius_m);
+  }
+  internal::Model model;
   internal::ProjectileState proj;
-  proj.radius_m = 4.75e-3;
-  proj.mass_kg = 3.5e-3;
-  proj.z_m = 0.0;  // the sphere's centre in the sheet's plane
   internal::SphereContact contact;
-  contact.Init(model->plies, {0}, proj.radius_m);
+};
+
+TEST_F(SphereContactTest, WindowGrowsToANodeDrawnInFromOutsideIt) {
+  internal::PlyState& p = model.plies[0];
+  proj.z_m = 0.0;  // the sphere's centre in the sheet's plane
   const int initial = contact.WindowNodes();
 
   // The node nearest (12 mm, 0) in the reference grid: well outside the
@@ -45,8 +53,8 @@ TEST(SphereContactTest, WindowGrowsToANodeDrawnInFromOutsideIt) {
   bool pushed = false;
   for (double s = 0.0; s <= 12e-3 && !pushed; s += 0.25e-3) {
     for (int i = 0; i < p.nx; ++i) p.x[i] = std::max(0.0, p.x0[i] - s);
-    contact.BeforeStep(model->plies, proj, 1e-8, false);
-    const auto r = contact.Apply(model->plies, proj, 1e-8);
+    contact.BeforeStep(model.plies, proj, 1e-8, false);
+    const auto r = contact.Apply(model.plies, proj, 1e-8);
     pushed = r.touching > 0;
   }
   ASSERT_TRUE(pushed) << "the node never was pushed out of the sphere";
@@ -58,20 +66,13 @@ TEST(SphereContactTest, WindowGrowsToANodeDrawnInFromOutsideIt) {
 // node's velocity from before the step; the contact keeps it for its window
 // nodes only (no per-node arrays), and must hand back exactly those values
 // after the update has moved on.
-TEST(SphereContactTest, KeepsTheWindowNodesVelocitiesFromBeforeTheStep) {
-  Scene scene = testing::ElasticSheet(0.040, 1e-3);
-  auto model = internal::BuildModel(scene);
-  ASSERT_TRUE(model.ok()) << model.status();
-  internal::PlyState& p = model->plies[0];
-  internal::ProjectileState proj;
-  proj.radius_m = 4.75e-3;
+TEST_F(SphereContactTest, KeepsTheWindowNodesVelocitiesFromBeforeTheStep) {
+  internal::PlyState& p = model.plies[0];
   proj.z_m = -1.0;  // far away: nothing to push
-  internal::SphereContact contact;
-  contact.Init(model->plies, {0}, proj.radius_m);
   auto velocity = [](int n, int k, double t) { return 1e-3 * n + k + 10.0 * t; };
   for (int n = 0; n < p.nodes(); ++n)
     p.vx[n] = velocity(n, 0, 0), p.vy[n] = velocity(n, 1, 0), p.vz[n] = velocity(n, 2, 0);
-  contact.BeforeStep(model->plies, proj, 1e-8, false);
+  contact.BeforeStep(model.plies, proj, 1e-8, false);
   // The update changes every velocity after BeforeStep().
   for (int n = 0; n < p.nodes(); ++n)
     p.vx[n] = velocity(n, 0, 1), p.vy[n] = velocity(n, 1, 1), p.vz[n] = velocity(n, 2, 1);
